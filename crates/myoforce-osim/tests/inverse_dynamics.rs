@@ -38,21 +38,13 @@ use myoforce_osim::loads::resample_like_opensim;
 use myoforce_osim::{load_external_loads, load_model, read_tool_setup, ConversionOptions};
 use std::path::{Path, PathBuf};
 
+mod common;
+
 /// The requirement: 1% of each coordinate's peak.
 const TOLERANCE: f64 = 0.01;
 
 /// Reference and frame times closer than this are the same time (OpenSim writes 8 decimals).
 const SAME_TIME: f64 = 1e-6;
-
-fn data_root() -> Option<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data");
-    if root.is_dir() {
-        Some(root)
-    } else {
-        println!("skipped: {} is absent", root.display());
-        None
-    }
-}
 
 /// A file a setup names: as written (relative to the setup), else by its name in the setup's
 /// folder or its OutputReference (the setups were written for another folder layout).
@@ -220,7 +212,9 @@ fn assert_within(rows: &[(String, f64, f64, f64)], limit: impl Fn(&str, f64) -> 
 
 #[test]
 fn gait10dof18musc_matches_opensim() {
-    let Some(root) = data_root() else { return };
+    let Some(root) = common::data_root() else {
+        return;
+    };
     let dir = root.join("osm-Gait10dof18musc");
     let reference = Storage::read(&dir.join("subject01_walk_ID.sto")).unwrap();
     for spline in [true, false] {
@@ -234,23 +228,16 @@ fn gait10dof18musc_matches_opensim() {
 
 #[test]
 fn gait2392_matches_opensim() {
-    let Some(root) = data_root() else { return };
+    let Some(root) = common::data_root() else {
+        return;
+    };
     let dir = root.join("osm-Gait2392-pipeline");
     // OpenSim 4.6's own result for this setup, made on this machine by
     // tools/opensim_references.py (run by .ci/run after `pip install opensim`).
-    let refs = std::env::var_os("MYOFORCE_OPENSIM_REFERENCES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/opensim-references")
-        });
-    let path = refs.join("gait2392_subject01_walk1_ID_opensim4.6.sto");
-    if !path.exists() {
-        println!(
-            "SKIPPED gait2392_matches_opensim: no OpenSim 4.6 result at {} (run `python3 tools/opensim_references.py` with `pip install opensim numpy`)",
-            path.display()
-        );
+    let Some((_, path)) = common::data_and_reference("gait2392_subject01_walk1_ID_opensim4.6.sto")
+    else {
         return;
-    }
+    };
     let opensim46 = Storage::read(&path).unwrap();
     let stored = Storage::read(
         &dir.join("OutputReference/ResultsInverseDynamics/InverseDynamicsOutput.sto"),

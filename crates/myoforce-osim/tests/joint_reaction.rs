@@ -13,27 +13,20 @@ use myoforce::{loads, Workspace};
 use myoforce_io::{motion, storage::Storage};
 use myoforce_osim::loads::resample_like_opensim;
 use myoforce_osim::{load_external_loads, load_model, read_actuators, ConversionOptions};
-use std::path::Path;
+
+mod common;
 
 const SAME_TIME: f64 = 1e-5;
 
 #[test]
 fn gait2392_static_optimization_and_joint_reactions_match_opensim() {
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let data = here.join("../../../shared/data/osm-JointReactionTutorial-gait2392");
-    let refs = here.join("../../target/opensim-references");
-    if !data.is_dir()
-        || !refs
-            .join("gait2392_JR_JointReaction_ReactionLoads.sto")
-            .is_file()
-    {
-        println!(
-            "skipped: needs {} and OpenSim 4.6's results in {} (tools/opensim_references.py)",
-            data.display(),
-            refs.display()
-        );
+    let Some((root, refs)) =
+        common::data_and_reference("gait2392_JR_JointReaction_ReactionLoads.sto")
+    else {
         return;
-    }
+    };
+    let refs = refs.parent().unwrap().to_path_buf();
+    let data = root.join("osm-JointReactionTutorial-gait2392");
     let (mut builder, _, _) = load_model(
         &data.join("subject01_simbody_adjusted_StaticOp.osim"),
         &ConversionOptions::default(),

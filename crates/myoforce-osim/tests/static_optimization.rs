@@ -23,7 +23,9 @@ use myoforce::{loads, Workspace};
 use myoforce_io::{motion, storage::Storage};
 use myoforce_osim::loads::resample_like_opensim;
 use myoforce_osim::{load_external_loads, load_model, read_actuators, ConversionOptions};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+
+mod common;
 
 /// The requirement: largest absolute activation difference.
 const MAX_ABS: f64 = 0.02;
@@ -33,24 +35,10 @@ const MEDIAN_ABS: f64 = 0.002;
 const SAME_TIME: f64 = 1e-5;
 
 fn dirs() -> Option<(PathBuf, PathBuf)> {
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let data = here.join("../../../shared/data/osm-Gait10dof18musc");
-    let refs = here.join("../../target/opensim-references");
-    if !data.is_dir() {
-        println!("skipped: {} is absent", data.display());
-        return None;
-    }
-    if !refs
-        .join("gait10dof18musc_SO_StaticOptimization_activation.sto")
-        .is_file()
-    {
-        println!(
-            "skipped: {} has no OpenSim Static Optimization result; run tools/opensim_references.py (OpenSim 4.6)",
-            refs.display()
-        );
-        return None;
-    }
-    Some((data, refs))
+    let (root, reference) =
+        common::data_and_reference("gait10dof18musc_SO_StaticOptimization_activation.sto")?;
+    let refs = reference.parent()?.to_path_buf();
+    Some((root.join("osm-Gait10dof18musc"), refs))
 }
 
 #[test]

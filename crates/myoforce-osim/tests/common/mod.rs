@@ -23,3 +23,15 @@ pub fn data_and_reference(name: &str) -> Option<(PathBuf, PathBuf)> {
     }
     Some((root, path))
 }
+
+/// The shared data folder, or `None` (with a printed message) where it is absent.
+#[allow(dead_code)]
+pub fn data_root() -> Option<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data");
+    if root.is_dir() {
+        Some(root)
+    } else {
+        println!("SKIPPED: {} is absent", root.display());
+        None
+    }
+}
