@@ -34,6 +34,25 @@ if not tool.run():
     sys.exit("OpenSim's InverseDynamicsTool failed")
 print("wrote", os.path.join(out, "gait2392_subject01_walk1_ID_opensim4.6.sto"))
 
+# opensim-core's InverseDynamicsTool setups for subject01, run as they are by OpenSim 4.6 (their
+# std_*_InverseDynamics.sto standards came from an older OpenSim and a longer time range).
+for folder, setup, name in [
+    ("osc-ID-tests", "subject01_Setup_InverseDynamics.xml", "osc-ID-tests_subject01_ID_opensim4.6.sto"),
+    ("osc-Analyze-tests", "subject_Setup_InverseDynamics.xml", "osc-Analyze-tests_subject_ID_opensim4.6.sto"),
+]:
+    cwd = os.getcwd()
+    os.chdir(os.path.join(root, folder))
+    try:
+        tool = osim.InverseDynamicsTool(setup)
+        tool.setResultsDir(out)
+        tool.setOutputGenForceFileName(name)
+        ok = tool.run()
+    finally:
+        os.chdir(cwd)
+    if not ok:
+        sys.exit("OpenSim's InverseDynamicsTool failed on " + setup)
+    print("wrote", os.path.join(out, name))
+
 # Muscle path lengths and moment arms of the Gait2392 model (ConditionalPathPoints and
 # MovingPathPoints; path wrapping removed, as the engine does not model it) at poses of the
 # walk's IK motion and along a knee and hip sweep that switches the conditional points.

@@ -113,11 +113,8 @@ impl Storage {
             ));
         }
         let labels: Vec<String> = names[1..].iter().map(|s| s.to_string()).collect();
-        for (i, l) in labels.iter().enumerate() {
-            if labels[..i].contains(l) {
-                return Err(err(names_line + 1, format!("column '{l}' appears twice")));
-            }
-        }
+        // OpenSim writes files with repeated labels (two force plates' columns in one IK
+        // file); they are kept, and a repeated label cannot be looked up (see `column`)
         let mut times = Vec::new();
         let mut columns = vec![Vec::new(); labels.len()];
         for (i, l) in lines.iter().enumerate().skip(names_line + 1) {
@@ -170,11 +167,18 @@ impl Storage {
         })
     }
 
+    /// The column labelled `label`; `None` where there is none, or more than one (ambiguous).
     pub fn column(&self, label: &str) -> Option<&[f64]> {
-        self.labels
-            .iter()
-            .position(|l| l == label)
-            .map(|i| self.columns[i].as_slice())
+        let mut found = self.labels.iter().enumerate().filter(|(_, l)| *l == label);
+        match (found.next(), found.next()) {
+            (Some((i, _)), None) => Some(self.columns[i].as_slice()),
+            _ => None,
+        }
+    }
+
+    /// Whether more than one column is labelled `label`.
+    pub fn is_repeated(&self, label: &str) -> bool {
+        self.labels.iter().filter(|l| *l == label).count() > 1
     }
 }
 

@@ -620,10 +620,6 @@ fn storage_without_a_header_or_names_is_an_error() {
             "motion\nendheader\nq\ttheta\n0\t1\n",
             &["empty.mot, line 3", "first column must be 'time'"][..],
         ),
-        (
-            "motion\nendheader\ntime\tq\tq\n0\t1\t2\n",
-            &["empty.mot, line 3", "'q' appears twice"][..],
-        ),
     ] {
         let e = table(text, "empty.mot").unwrap_err().to_string();
         println!("{e}");
@@ -728,6 +724,23 @@ fn motion_missing_a_coordinate_names_coordinate_and_joint() {
     has_all(
         &e.to_string(),
         &["coordinate 'theta'", "joint 'pin'", "lock the coordinate"],
+    );
+}
+
+#[test]
+fn motion_repeating_a_coordinate_column_names_coordinate_and_joint() {
+    let m = pendulum();
+    let text = mot(&[(0.0, 1.0), (0.1, 2.0), (0.2, 3.0)])
+        .replace("time\ttheta", "time\ttheta\ttheta")
+        .replace("\n0\t1", "\n0\t1\t1")
+        .replace("\n0.1\t2", "\n0.1\t2\t2")
+        .replace("\n0.2\t3", "\n0.2\t3\t3");
+    let t = table(&text, "motion.mot").unwrap();
+    assert!(t.is_repeated("theta") && t.column("theta").is_none());
+    let e = drivers_err(&m, &text);
+    has_all(
+        &e.to_string(),
+        &["more than one", "coordinate 'theta'", "joint 'pin'"],
     );
 }
 

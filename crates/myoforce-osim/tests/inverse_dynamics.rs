@@ -78,13 +78,15 @@ fn run(setup: &Path, spline_loads: bool) -> Ours {
     let dir = setup.parent().unwrap();
     let model_path = locate(dir, s.model_file.as_ref().unwrap());
     let motion_path = locate(dir, s.coordinates_file.as_ref().unwrap());
-    let loads_path = locate(dir, s.external_loads_file.as_ref().unwrap());
+    let loads_path = s.external_loads_file.as_ref().map(|f| locate(dir, f));
     println!(
         "{}: model {}, motion {}, loads {}, time {:?} s, low-pass {:?} Hz, loads {}",
         setup.display(),
         model_path.display(),
         motion_path.display(),
-        loads_path.display(),
+        loads_path
+            .as_ref()
+            .map_or("none".into(), |p| p.display().to_string()),
         s.time_range,
         s.lowpass_cutoff_hz,
         if spline_loads {
@@ -102,20 +104,29 @@ fn run(setup: &Path, spline_loads: bool) -> Ours {
         println!("  not converted: {u}");
     }
     let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
-    let (specs, loads_report) = load_external_loads(&loads_path, None, &bodies).unwrap();
-    print!("{loads_report}");
+    let specs = match &loads_path {
+        Some(path) => {
+            let (specs, loads_report) = load_external_loads(path, None, &bodies).unwrap();
+            print!("{loads_report}");
+            specs
+        }
+        None => Vec::new(),
+    };
     // the drivers need the model's coordinates only
     let skeleton = builder.build().unwrap();
     let table = Storage::read(&motion_path).unwrap();
     let series =
         motion::coordinate_series(&skeleton, &table, motion::in_degrees(&table, &motion_path));
-    let [from, to] = s.time_range.unwrap();
+    let (from, to) = match s.time_range {
+        Some([from, to]) => (Some(from), Some(to)),
+        None => (None, None),
+    };
     let opts = DriverOptions {
         derivatives: Derivatives::Spline,
         lowpass_hz: s.lowpass_cutoff_hz,
         lowpass_filter: LowpassFilter::OpenSim,
-        from: Some(from),
-        to: Some(to),
+        from,
+        to,
         step: None,
     };
     let d = drivers::prepare(&skeleton, &series, &opts).unwrap();
@@ -274,5 +285,110 @@ fn gait2392_matches_opensim() {
         assert_within(&rows, |c, peak| {
             own.iter().find(|r| r.0 == c).unwrap().1 + 1e-3 * peak
         });
+    }
+}
+
+/// Keeps the rows of `table` within the frame times `times` (a standard may span more time
+/// than its setup asks for).
+fn overlap(mut table: Storage, times: &[f64], name: &str) -> Storage {
+    let (t0, t1) = (times[0] - SAME_TIME, times[times.len() - 1] + SAME_TIME);
+    let keep: Vec<bool> = table.times.iter().map(|t| (t0..=t1).contains(t)).collect();
+    let kept = keep.iter().filter(|k| **k).count();
+    println!(
+        "{name}: {kept} of {} rows in {t0:.4}..{t1:.4} s",
+        keep.len()
+    );
+    assert!(kept * 2 > keep.len(), "{name}: too few rows overlap");
+    let pick = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(x, _)| *x)
+            .collect()
+    };
+    table.times = pick(&table.times);
+    table.columns = table.columns.iter().map(|c| pick(c)).collect();
+    table
+}
+
+/// opensim-core's own InverseDynamicsTool standards for arm26 (`std_arm26_InverseDynamics.sto`),
+/// each run from its setup file as it is: within 1% of each coordinate's peak.
+#[test]
+fn opensim_core_arm26_standards() {
+    let Some(root) = common::data_root() else {
+        return;
+    };
+    for folder in ["osc-ID-tests", "osc-Analyze-tests"] {
+        let dir = root.join(folder);
+        let ours = run(&dir.join("arm26_Setup_InverseDynamics.xml"), true);
+        let name = format!("{folder}/std_arm26_InverseDynamics.sto");
+        let reference = overlap(
+            Storage::read(&dir.join("std_arm26_InverseDynamics.sto")).unwrap(),
+            &ours.times,
+            &name,
+        );
+        let rows = compare(&reference, &ours.times, &ours.columns);
+        print_table(&format!("against {name}:"), &rows);
+        assert_within(&rows, |_, peak| TOLERANCE * peak);
+    }
+}
+
+/// opensim-core's subject01 setups: OpenSim 4.6, run on them by `tools/opensim_references.py`,
+/// differs from their stored standards by up to 4-16% of the peak (the standards come from an
+/// older OpenSim), so these are held to 1% of OpenSim 4.6's result; the deviations from the
+/// stored standards are printed beside OpenSim 4.6's own. Measured against OpenSim 4.6: osc-ID-tests within
+/// 2.2e-3 of the peak (the pelvis forces; the moments within 1.9e-3), osc-Analyze-tests within
+/// 2.1e-6.
+#[test]
+fn opensim_core_subject01_setups_match_opensim() {
+    for (folder, setup, standard) in [
+        (
+            "osc-ID-tests",
+            "subject01_Setup_InverseDynamics.xml",
+            "std_subject01_InverseDynamics.sto",
+        ),
+        (
+            "osc-Analyze-tests",
+            "subject_Setup_InverseDynamics.xml",
+            "std_subject_InverseDynamics.sto",
+        ),
+    ] {
+        let Some((root, path)) = common::data_and_reference(&format!(
+            "{folder}_{}_ID_opensim4.6.sto",
+            &setup[..setup.find("_Setup").unwrap()]
+        )) else {
+            return;
+        };
+        let dir = root.join(folder);
+        let ours = run(&dir.join(setup), true);
+        let opensim46 = Storage::read(&path).unwrap();
+        assert_eq!(ours.times.len(), opensim46.times.len(), "{folder}: frames");
+        let rows = compare(&opensim46, &ours.times, &ours.columns);
+        print_table(&format!("{folder}/{setup} against OpenSim 4.6:"), &rows);
+        assert_within(&rows, |_, peak| TOLERANCE * peak);
+        let name = format!("{folder}/{standard}");
+        let stored = overlap(
+            Storage::read(&dir.join(standard)).unwrap(),
+            &ours.times,
+            &name,
+        );
+        let own = compare(
+            &stored,
+            &opensim46.times,
+            &opensim46
+                .labels
+                .iter()
+                .map(|l| {
+                    let n = l
+                        .strip_suffix("_moment")
+                        .or_else(|| l.strip_suffix("_force"))
+                        .unwrap_or(l);
+                    (n.to_string(), opensim46.column(l).unwrap().to_vec())
+                })
+                .collect::<Vec<_>>(),
+        );
+        print_table(&format!("OpenSim 4.6 against {name}:"), &own);
+        let rows = compare(&stored, &ours.times, &ours.columns);
+        print_table(&format!("against {name}:"), &rows);
     }
 }

@@ -86,7 +86,7 @@ impl Drivers {
 
 #[derive(Debug, thiserror::Error)]
 pub enum DriverError {
-    #[error("the motion has no column for coordinate '{coordinate}' of joint '{joint}'; add it, or lock the coordinate (value = ...) in the model")]
+    #[error("the motion has no column, or more than one, for coordinate '{coordinate}' of joint '{joint}'; give it exactly one, or lock the coordinate (value = ...) in the model")]
     MissingCoordinate { coordinate: String, joint: String },
     #[error(
         "the motion has {frames} frame(s); at least 3 are needed to differentiate the coordinates"
