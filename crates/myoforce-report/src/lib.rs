@@ -3,6 +3,16 @@
 
 use std::path::{Path, PathBuf};
 
+mod figures;
+mod html;
+mod stats;
+mod write;
+
+pub use figures::{box_figure_svg, figure_svg, line_figure_svg};
+pub use html::{html_escape, index_html, table_csv};
+pub use stats::{box_stats, quantile_sorted, BoxStats};
+pub use write::validate;
+
 /// One curve of a line figure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
@@ -83,10 +93,28 @@ pub enum ReportError {
 
 /// Writes `dir/index.html`, `dir/figures/<id>.svg` for every figure and `dir/tables/<id>.csv`
 /// for every table; returns the path of `index.html`.
+///
+/// The report is checked ([`validate`]) and drawn in memory first, then written into a new
+/// sibling folder of `dir` that replaces `dir` by renaming, so `dir` is always either the old
+/// report or the new one whole. An existing `dir` is replaced only if it is empty or a report
+/// written by this crate.
 pub fn write_report(report: &Report, dir: &Path) -> Result<PathBuf, ReportError> {
-    let _ = (report, dir);
-    Err(ReportError::Figure {
-        id: String::new(),
-        reason: "drawing is not available yet".into(),
-    })
+    write::write_report(report, dir)
+}
+
+impl Figure {
+    /// File stem of the figure.
+    pub fn id(&self) -> &str {
+        match self {
+            Figure::Line(f) => &f.id,
+            Figure::Box(f) => &f.id,
+        }
+    }
+
+    pub fn title(&self) -> &str {
+        match self {
+            Figure::Line(f) => &f.title,
+            Figure::Box(f) => &f.title,
+        }
+    }
 }
