@@ -37,8 +37,11 @@ fn bump(t: f64, centre: f64, width: f64) -> f64 {
 /// Hip contact force components (BW) in the pelvis frame at gait cycle `t` (%), for a
 /// criterion scaling the first and second stance peak by `a` and `b`.
 fn hip_force(t: f64, a: f64, b: f64) -> [f64; 3] {
-    let swing = 0.28 + 0.22 * (PI * (t - 60.0) / 40.0).sin().max(0.0) * (t > 60.0) as i32 as f64;
-    let vertical = swing + 2.75 * a * bump(t, 16.0, 7.5) + 2.95 * b * bump(t, 48.0, 7.0)
+    let in_swing = if t > 60.0 { 1.0 } else { 0.0 };
+    let swing = 0.28 + 0.11 * (a + b) * (PI * (t - 60.0) / 40.0).sin().max(0.0) * in_swing;
+    let vertical = swing
+        + 2.75 * a * bump(t, 16.0, 7.5)
+        + 2.95 * b * bump(t, 48.0, 7.0)
         + 1.05 * bump(t, 32.0, 10.0);
     let anterior = 0.55 * a * bump(t, 14.0, 6.0) - 0.62 * b * bump(t, 50.0, 6.5)
         + 0.08 * (2.0 * PI * t / 100.0).sin();
@@ -77,7 +80,7 @@ fn main() {
     component_series.push(Series {
         label: "resultant |F|".into(),
         x: cycle.clone(),
-        y: components.iter().map(|f| magnitude(f)).collect(),
+        y: components.iter().map(magnitude).collect(),
     });
 
     let mut resultant_series: Vec<Series> = criteria
@@ -85,7 +88,10 @@ fn main() {
         .map(|&(name, a, b)| Series {
             label: name.to_string(),
             x: cycle.clone(),
-            y: hip_force_series(&cycle, a, b).iter().map(magnitude).collect(),
+            y: hip_force_series(&cycle, a, b)
+                .iter()
+                .map(magnitude)
+                .collect(),
         })
         .collect();
     // a frame whose optimization failed leaves a gap
@@ -106,7 +112,10 @@ fn main() {
 
     let mut rows = Vec::new();
     for &(name, a, b) in &criteria {
-        let forces: Vec<f64> = hip_force_series(&cycle, a, b).iter().map(magnitude).collect();
+        let forces: Vec<f64> = hip_force_series(&cycle, a, b)
+            .iter()
+            .map(magnitude)
+            .collect();
         let (p1, t1) = peak(&forces[..33]);
         let (p2, t2) = peak(&forces[33..61]);
         let swing_mean = forces[61..].iter().sum::<f64>() / forces[61..].len() as f64;

@@ -1,6 +1,7 @@
 //! Drawing of figures as SVG with plotters' SVG backend. Text is written as SVG `<text>` in a
 //! generic sans-serif family, so no font is needed to draw; the layout estimates text widths.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -15,6 +16,14 @@ const AXIS_DESC_SIZE: f64 = 21.0;
 const TICK_SIZE: f64 = 18.0;
 const LEGEND_SIZE: f64 = 19.0;
 const NOTE_SIZE: f64 = 17.0;
+
+/// Mean width of a character of a sans-serif font (Liberation Sans, Arial, DejaVu Sans measure
+/// 0.50-0.55 em for lowercase text), for estimating text widths.
+const CHAR_WIDTH_EM: f64 = 0.53;
+
+/// Most tick labels on the x and y axis.
+const X_LABELS: usize = 11;
+const Y_LABELS: usize = 9;
 
 /// Height of the title strip at the top of every figure (px).
 const TITLE_STRIP: u32 = 46;
@@ -52,22 +61,32 @@ fn px(size: f64) -> f64 {
 
 /// Estimated width (px) of `text` in a sans-serif font of plotters size `size`.
 fn text_width(text: &str, size: f64) -> f64 {
-    text.chars().count() as f64 * 0.56 * px(size)
+    text.chars().count() as f64 * CHAR_WIDTH_EM * px(size)
 }
 
 /// Splits `text` at spaces into lines of at most `max_chars` characters (a longer word stays
-/// whole on its own line).
+/// whole on its own line). An expression like `p = 6` is kept on one line.
 fn wrap(text: &str, max_chars: usize) -> Vec<String> {
+    let mut units: Vec<String> = Vec::new();
+    for word in text.split_whitespace() {
+        match units.last_mut() {
+            Some(last) if word == "=" || last.ends_with('=') => {
+                last.push(' ');
+                last.push_str(word);
+            }
+            _ => units.push(word.to_string()),
+        }
+    }
     let mut lines = Vec::new();
     let mut line = String::new();
-    for word in text.split_whitespace() {
-        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > max_chars {
+    for unit in units {
+        if !line.is_empty() && line.chars().count() + 1 + unit.chars().count() > max_chars {
             lines.push(std::mem::take(&mut line));
         }
         if !line.is_empty() {
             line.push(' ');
         }
-        line.push_str(word);
+        line.push_str(&unit);
     }
     if !line.is_empty() || lines.is_empty() {
         lines.push(line);
@@ -110,15 +129,21 @@ fn padded_range(id: &str, lo: f64, hi: f64, pad: f64) -> Result<(f64, f64), Repo
     Ok((lo - pad * span, hi + pad * span))
 }
 
-/// Formats axis ticks with as many decimals as a tick step of about `span / 8` needs.
-fn tick_formatter(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
-    let span = hi - lo;
+/// Formats the ticks of an axis from `lo` to `hi` with `n_labels` labels at most: plotters puts
+/// them at steps of 1, 2 or 5 times a power of ten, and every label gets the decimals of that
+/// step; far from 1 in magnitude, labels are in scientific notation.
+fn tick_formatter(lo: f64, hi: f64, n_labels: usize) -> impl Fn(&f64) -> String {
+    let ticks = RangedCoordf64::from(lo..hi).key_points(n_labels);
+    let step = match ticks.as_slice() {
+        [a, b, ..] => b - a,
+        _ => hi - lo,
+    };
     let magnitude = lo.abs().max(hi.abs());
-    let scientific = magnitude >= 1e6 || magnitude < 1e-3 && magnitude > 0.0;
-    let decimals = (-(span / 8.0).log10()).ceil().clamp(0.0, 6.0) as usize;
+    let scientific = magnitude >= 1e6 || (magnitude < 1e-3 && magnitude > 0.0);
+    let decimals = (-(step.log10() + 1e-9).floor()).clamp(0.0, 9.0) as usize;
     move |v: &f64| {
-        // a tick at zero may carry rounding noise of the order of the step
-        let v = if v.abs() < span * 1e-9 { 0.0 } else { *v };
+        // a tick at zero may carry rounding noise far below the step
+        let v = if v.abs() < step * 1e-6 { 0.0 } else { *v };
         if scientific {
             format!("{v:.2e}")
         } else {
@@ -136,9 +161,13 @@ fn drawing_error<E: std::error::Error + Send + Sync>(
 type Root<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
 fn draw_title(root: &Root, id: &str, title: &str, width: u32) -> Result<(), ReportError> {
-    let style = TextStyle::from(("sans-serif", TITLE_SIZE).into_font().style(FontStyle::Bold))
-        .color(&BLACK)
-        .pos(Pos::new(HPos::Center, VPos::Center));
+    let style = TextStyle::from(
+        ("sans-serif", TITLE_SIZE)
+            .into_font()
+            .style(FontStyle::Bold),
+    )
+    .color(&BLACK)
+    .pos(Pos::new(HPos::Center, VPos::Center));
     root.draw(&Text::new(
         title.to_string(),
         (width as i32 / 2, TITLE_STRIP as i32 / 2 + 2),
@@ -149,9 +178,13 @@ fn draw_title(root: &Root, id: &str, title: &str, width: u32) -> Result<(), Repo
 
 /// A centred grey note in the plotting area, e.g. where there is nothing to draw.
 fn draw_note(root: &Root, id: &str, text: &str, at: (i32, i32)) -> Result<(), ReportError> {
-    let style = TextStyle::from(("sans-serif", NOTE_SIZE).into_font().style(FontStyle::Italic))
-        .color(&RGBColor(90, 90, 90))
-        .pos(Pos::new(HPos::Center, VPos::Center));
+    let style = TextStyle::from(
+        ("sans-serif", NOTE_SIZE)
+            .into_font()
+            .style(FontStyle::Italic),
+    )
+    .color(&RGBColor(90, 90, 90))
+    .pos(Pos::new(HPos::Center, VPos::Center));
     root.draw(&Text::new(text.to_string(), at, style))
         .map_err(drawing_error(id))
 }
@@ -237,7 +270,9 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
     const SAMPLE_W: i32 = 38;
     const LEGEND_MAX_W: f64 = 300.0;
     let label_room = LEGEND_MAX_W - SAMPLE_W as f64 - 24.0;
-    let max_chars = (label_room / (0.56 * px(LEGEND_SIZE))).floor().max(8.0) as usize;
+    let max_chars = (label_room / (CHAR_WIDTH_EM * px(LEGEND_SIZE)))
+        .floor()
+        .max(8.0) as usize;
     let legend_lines: Vec<Vec<String>> = fig
         .series
         .iter()
@@ -259,8 +294,8 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
     let width = 960u32;
     let height = 540u32.max(TITLE_STRIP + 40 + legend_h as u32 + 20);
 
-    let fmt_x = tick_formatter(x0, x1);
-    let fmt_y = tick_formatter(y0, y1);
+    let fmt_x = tick_formatter(x0, x1, X_LABELS);
+    let fmt_y = tick_formatter(y0, y1, Y_LABELS);
     let y_tick_w = [y0, y1, (y0 + y1) / 2.0]
         .iter()
         .map(|v| text_width(&fmt_y(v), TICK_SIZE))
@@ -280,7 +315,7 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
             .margin_right(18)
             .margin_left(10)
             .margin_bottom(8)
-            .x_label_area_size(64)
+            .x_label_area_size(58)
             .y_label_area_size((y_tick_w + 52.0).round() as u32)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(drawing_error(id))?;
@@ -301,8 +336,8 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
             .configure_mesh()
             .x_desc(fig.x_label.as_str())
             .y_desc(fig.y_label.as_str())
-            .x_labels(11)
-            .y_labels(9)
+            .x_labels(X_LABELS)
+            .y_labels(Y_LABELS)
             .x_label_formatter(&fmt_x)
             .y_label_formatter(&fmt_y)
             .label_style(("sans-serif", TICK_SIZE))
@@ -334,8 +369,12 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
             if se > x0 {
                 let (a, _) = chart.backend_coord(&(x0, y0));
                 let (b, _) = chart.backend_coord(&(se.min(x1), y0));
-                root.draw(&Text::new("stance", ((a + b) / 2, label_y), phase_style.clone()))
-                    .map_err(drawing_error(id))?;
+                root.draw(&Text::new(
+                    "stance",
+                    ((a + b) / 2, label_y),
+                    phase_style.clone(),
+                ))
+                .map_err(drawing_error(id))?;
             }
             if se < x1 {
                 let (a, _) = chart.backend_coord(&(se.max(x0), y0));
@@ -417,7 +456,7 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
     let width = 960u32.max(160 + 80 * n_groups as u32);
     let height = 560u32;
 
-    let fmt_y = tick_formatter(y0, y1);
+    let fmt_y = tick_formatter(y0, y1, Y_LABELS);
     let y_tick_w = [y0, y1, (y0 + y1) / 2.0]
         .iter()
         .map(|v| text_width(&fmt_y(v), TICK_SIZE))
@@ -425,7 +464,9 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
     let y_area = (y_tick_w + 52.0).round() as u32;
     let (margin_left, margin_right) = (10u32, 24u32);
     let slot_px = (width - y_area - margin_left - margin_right) as f64 / n_groups as f64;
-    let max_chars = ((slot_px - 10.0) / (0.56 * px(TICK_SIZE))).floor().max(4.0) as usize;
+    let max_chars = ((slot_px - 10.0) / (CHAR_WIDTH_EM * px(TICK_SIZE)))
+        .floor()
+        .max(4.0) as usize;
     let labels: Vec<Vec<String>> = fig
         .groups
         .iter()
@@ -444,7 +485,7 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
         .collect();
     let label_line_h = (px(TICK_SIZE) * 1.25).round() as i32;
     let max_label_lines = labels.iter().map(Vec::len).max().unwrap_or(1) as i32;
-    let x_area = (12 + (max_label_lines + 1) * label_line_h + 40) as u32;
+    let x_area = (12 + (max_label_lines + 1) * label_line_h + 34) as u32;
 
     let mut svg = String::new();
     {
@@ -467,7 +508,7 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
             .x_labels(0)
             .x_desc(fig.x_label.as_str())
             .y_desc(fig.y_label.as_str())
-            .y_labels(9)
+            .y_labels(Y_LABELS)
             .y_label_formatter(&fmt_y)
             .label_style(("sans-serif", TICK_SIZE))
             .axis_desc_style(("sans-serif", AXIS_DESC_SIZE))
@@ -534,6 +575,10 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
                 RGBColor(200, 40, 30).stroke_width(3),
             ))
             .map_err(drawing_error(id))?;
+            if s.n == 1 {
+                root.draw(&Circle::new(px_at(c, s.median), 4, box_colour.filled()))
+                    .map_err(drawing_error(id))?;
+            }
             for &o in &s.outliers {
                 root.draw(&Circle::new(px_at(c, o), 4, BLACK.stroke_width(1)))
                     .map_err(drawing_error(id))?;

@@ -38,6 +38,7 @@ th, td { padding: 0.35em 0.9em; border-bottom: 1px solid #e1e6eb; text-align: le
   vertical-align: top; }
 thead th { background: #eef2f6; border-bottom: 2px solid #c5ced8; white-space: nowrap; }
 tbody tr:nth-child(even) { background: #f9fafb; }
+tbody td:first-child { white-space: nowrap; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 .file { font-size: 0.85rem; margin-left: 0.5em; }
 "#;
@@ -190,7 +191,11 @@ pub fn index_html(report: &Report) -> String {
             for row in &table.rows {
                 out.push_str("<tr>");
                 for cell in row {
-                    let class = if looks_numeric(cell) { " class=\"num\"" } else { "" };
+                    let class = if looks_numeric(cell) {
+                        " class=\"num\""
+                    } else {
+                        ""
+                    };
                     let _ = write!(out, "<td{class}>{}</td>", html_escape(cell));
                 }
                 out.push_str("</tr>\n");

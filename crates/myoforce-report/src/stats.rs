@@ -63,7 +63,12 @@ pub fn box_stats(samples: &[f64]) -> Option<BoxStats> {
     let q3 = quantile_sorted(&sorted, 0.75)?;
     let iqr = q3 - q1;
     let (fence_low, fence_high) = (q1 - 1.5 * iqr, q3 + 1.5 * iqr);
-    let inside = || sorted.iter().copied().filter(|&v| v >= fence_low && v <= fence_high);
+    let inside = || {
+        sorted
+            .iter()
+            .copied()
+            .filter(|&v| v >= fence_low && v <= fence_high)
+    };
     // an interpolated quartile can lie beyond the last sample inside its fence: the whisker then
     // has zero length rather than reaching into the box
     let whisker_low = inside().fold(f64::INFINITY, f64::min).min(q1);

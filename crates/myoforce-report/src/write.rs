@@ -87,10 +87,7 @@ pub fn validate(report: &Report, dir: &Path) -> Result<(), ReportError> {
             if let Some(problem) = id_problem(id) {
                 return Err(invalid(
                     dir,
-                    format!(
-                        "table '{id}' in {}: {problem}",
-                        section_name(report, s)
-                    ),
+                    format!("table '{id}' in {}: {problem}", section_name(report, s)),
                 ));
             }
             if let Some((first, first_id)) =
@@ -179,10 +176,12 @@ pub(crate) fn write_report(report: &Report, dir: &Path) -> Result<PathBuf, Repor
     }
     let html = index_html(report);
 
-    let name = dir
-        .file_name()
-        .and_then(|n| n.to_str())
-        .ok_or_else(|| invalid(dir, "the report folder needs a plain (UTF-8) folder name".into()))?;
+    let name = dir.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
+        invalid(
+            dir,
+            "the report folder needs a plain (UTF-8) folder name".into(),
+        )
+    })?;
     let parent = match dir.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -190,7 +189,12 @@ pub(crate) fn write_report(report: &Report, dir: &Path) -> Result<PathBuf, Repor
     fs::create_dir_all(&parent).map_err(io_error(&parent))?;
     let exists = match fs::symlink_metadata(dir) {
         Ok(meta) if meta.is_dir() => true,
-        Ok(_) => return Err(invalid(dir, "exists and is not a folder; not replaced".into())),
+        Ok(_) => {
+            return Err(invalid(
+                dir,
+                "exists and is not a folder; not replaced".into(),
+            ))
+        }
         Err(e) if e.kind() == io::ErrorKind::NotFound => false,
         Err(e) => return Err(io_error(dir)(e)),
     };
