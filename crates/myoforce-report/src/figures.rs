@@ -160,7 +160,18 @@ fn drawing_error<E: std::error::Error + Send + Sync>(
 
 type Root<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
-fn draw_title(root: &Root, id: &str, title: &str, width: u32) -> Result<(), ReportError> {
+/// The title's lines, wrapped to the figure's width.
+fn title_lines(title: &str, width: u32) -> Vec<String> {
+    let max_chars = ((width as f64 - 40.0) / (CHAR_WIDTH_EM * 1.08 * px(TITLE_SIZE))) as usize;
+    wrap(title, max_chars.max(10))
+}
+
+/// Height (px) of the strip the title's lines take at the top of a figure.
+fn title_strip(lines: &[String]) -> u32 {
+    TITLE_STRIP + (lines.len().max(1) as u32 - 1) * (px(TITLE_SIZE) * 1.2).round() as u32
+}
+
+fn draw_title(root: &Root, id: &str, lines: &[String], width: u32) -> Result<(), ReportError> {
     let style = TextStyle::from(
         ("sans-serif", TITLE_SIZE)
             .into_font()
@@ -168,12 +179,32 @@ fn draw_title(root: &Root, id: &str, title: &str, width: u32) -> Result<(), Repo
     )
     .color(&BLACK)
     .pos(Pos::new(HPos::Center, VPos::Center));
-    root.draw(&Text::new(
-        title.to_string(),
-        (width as i32 / 2, TITLE_STRIP as i32 / 2 + 2),
-        style,
-    ))
-    .map_err(drawing_error(id))
+    let line_h = (px(TITLE_SIZE) * 1.2).round() as i32;
+    for (k, line) in lines.iter().enumerate() {
+        root.draw(&Text::new(
+            line.clone(),
+            (
+                width as i32 / 2,
+                TITLE_STRIP as i32 / 2 + 2 + k as i32 * line_h,
+            ),
+            style.clone(),
+        ))
+        .map_err(drawing_error(id))?;
+    }
+    Ok(())
+}
+
+/// Font size of the axis descriptions: the standard one, smaller where the longer one would
+/// not fit along `room` px.
+fn axis_desc_size(x_label: &str, y_label: &str, x_room: f64, y_room: f64) -> f64 {
+    let fit = |label: &str, room: f64| {
+        let chars = label.chars().count().max(1) as f64;
+        room / (chars * CHAR_WIDTH_EM) * 1.24
+    };
+    AXIS_DESC_SIZE
+        .min(fit(x_label, x_room))
+        .min(fit(y_label, y_room))
+        .max(15.0)
 }
 
 /// A centred grey note in the plotting area, e.g. where there is nothing to draw.
@@ -292,7 +323,15 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
         .sum();
 
     let width = 960u32;
-    let height = 540u32.max(TITLE_STRIP + 40 + legend_h as u32 + 20);
+    let title = title_lines(&fig.title, width);
+    let strip = title_strip(&title);
+    let height = (540 + strip - TITLE_STRIP).max(strip + 40 + legend_h as u32 + 20);
+    let desc_size = axis_desc_size(
+        &fig.x_label,
+        &fig.y_label,
+        (width - legend_w) as f64 - 120.0,
+        (height - strip) as f64 - 120.0,
+    );
 
     let fmt_x = tick_formatter(x0, x1, X_LABELS);
     let fmt_y = tick_formatter(y0, y1, Y_LABELS);
@@ -305,8 +344,8 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(drawing_error(id))?;
-        draw_title(&root, id, &fig.title, width)?;
-        let body = root.margin(TITLE_STRIP, 0, 0, 0);
+        draw_title(&root, id, &title, width)?;
+        let body = root.margin(strip, 0, 0, 0);
         let (plot_area, _legend_area) = body.split_horizontally(width - legend_w);
 
         let top_margin = if fig.stance_end.is_some() { 34 } else { 14 };
@@ -341,7 +380,7 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
             .x_label_formatter(&fmt_x)
             .y_label_formatter(&fmt_y)
             .label_style(("sans-serif", TICK_SIZE))
-            .axis_desc_style(("sans-serif", AXIS_DESC_SIZE))
+            .axis_desc_style(("sans-serif", desc_size))
             .bold_line_style(BLACK.mix(0.12))
             .light_line_style(TRANSPARENT)
             .axis_style(BLACK.mix(0.8))
@@ -454,7 +493,9 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
     let (y0, y1) = padded_range(id, lo, hi, 0.06)?;
     let n_groups = fig.groups.len();
     let width = 960u32.max(160 + 80 * n_groups as u32);
-    let height = 560u32;
+    let title = title_lines(&fig.title, width);
+    let strip = title_strip(&title);
+    let height = 560 + strip - TITLE_STRIP;
 
     let fmt_y = tick_formatter(y0, y1, Y_LABELS);
     let y_tick_w = [y0, y1, (y0 + y1) / 2.0]
@@ -486,13 +527,19 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
     let label_line_h = (px(TICK_SIZE) * 1.25).round() as i32;
     let max_label_lines = labels.iter().map(Vec::len).max().unwrap_or(1) as i32;
     let x_area = (12 + (max_label_lines + 1) * label_line_h + 34) as u32;
+    let desc_size = axis_desc_size(
+        &fig.x_label,
+        &fig.y_label,
+        (width - y_area) as f64 - 60.0,
+        (height - strip - x_area) as f64 - 40.0,
+    );
 
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(drawing_error(id))?;
-        draw_title(&root, id, &fig.title, width)?;
-        let body = root.margin(TITLE_STRIP, 0, 0, 0);
+        draw_title(&root, id, &title, width)?;
+        let body = root.margin(strip, 0, 0, 0);
         let mut chart = ChartBuilder::on(&body)
             .margin_top(14)
             .margin_right(margin_right)
@@ -511,7 +558,7 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
             .y_labels(Y_LABELS)
             .y_label_formatter(&fmt_y)
             .label_style(("sans-serif", TICK_SIZE))
-            .axis_desc_style(("sans-serif", AXIS_DESC_SIZE))
+            .axis_desc_style(("sans-serif", desc_size))
             .bold_line_style(BLACK.mix(0.12))
             .light_line_style(TRANSPARENT)
             .axis_style(BLACK.mix(0.8))

@@ -41,6 +41,9 @@ tbody tr:nth-child(even) { background: #f9fafb; }
 tbody td:first-child { white-space: nowrap; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 .file { font-size: 0.85rem; margin-left: 0.5em; }
+@media (max-width: 760px) { main { padding: 16px 14px 40px; } h1 { font-size: 1.6rem; } }
+@media print { body { background: #fff; } main { box-shadow: none; max-width: none; }
+  figure, .table-wrap { break-inside: avoid; } }
 "#;
 
 /// Escapes text for HTML element content and attribute values.
