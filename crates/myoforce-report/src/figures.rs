@@ -109,24 +109,31 @@ pub fn figure_svg(figure: &Figure) -> Result<String, ReportError> {
     }
 }
 
-/// Axis range `[lo, hi]` covering `values` (finite ones) with `pad` of the span on both sides;
-/// a constant gives a range around it, no value gives [0, 1].
+/// Axis range around the data range `lo..=hi` with `pad` of the span added on both sides; a
+/// constant (or a span too fine to place ticks on) gets a range around it, no data (lo > hi)
+/// gets [0, 1].
 fn padded_range(id: &str, lo: f64, hi: f64, pad: f64) -> Result<(f64, f64), ReportError> {
     if lo > hi {
         return Ok((0.0, 1.0));
     }
     let span = hi - lo;
-    if !span.is_finite() {
+    let half = if span <= f64::EPSILON * lo.abs().max(hi.abs()) || span < 1e-290 {
+        if lo.abs() < 1e-280 {
+            1.0
+        } else {
+            0.1 * lo.abs()
+        }
+    } else {
+        pad * span
+    };
+    let (a, b) = (lo - half, hi + half);
+    if !(a.is_finite() && b.is_finite()) {
         return Err(figure_error(
             id,
-            format!("values from {lo:e} to {hi:e} span too wide a range to plot"),
+            format!("values from {lo:e} to {hi:e} are too large to plot"),
         ));
     }
-    if span <= f64::EPSILON * lo.abs().max(hi.abs()) || span == 0.0 {
-        let half = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
-        return Ok((lo - half, hi + half));
-    }
-    Ok((lo - pad * span, hi + pad * span))
+    Ok((a, b))
 }
 
 /// Formats the ticks of an axis from `lo` to `hi` with `n_labels` labels at most: plotters puts

@@ -228,6 +228,8 @@ fn unusable_figures_are_errors() {
     fig.series[0].y = vec![-1e308; 101];
     fig.series[0].y[3] = 1e308;
     assert_eq!(figure_error_of(line_figure_svg(&fig)).0, "huge");
+    fig.series[0].y = vec![f64::MAX; 101];
+    assert_eq!(figure_error_of(line_figure_svg(&fig)).0, "huge");
     let mut boxes = box_figure("no-groups");
     boxes.groups.clear();
     assert_eq!(figure_error_of(box_figure_svg(&boxes)).0, "no-groups");
