@@ -248,6 +248,7 @@ fn solve_form(
         objective: 0.0,
         almost: out.almost,
         iterations: out.iterations,
+        basis: Default::default(),
     };
     for i in 0..na {
         if let Some(r) = common.lower_rows[i] {
@@ -680,6 +681,7 @@ pub(super) fn minmax_lp(
         objective: out.x[beta],
         almost: out.almost,
         iterations: out.iterations,
+        basis: Default::default(),
     };
     let mut at_max = vec![0.0; na];
     for i in 0..na {

@@ -304,6 +304,7 @@ pub fn solve(problem: &Problem, p: f64, y0: Option<&[f64]>) -> Option<Solution> 
         objective: 0.0,
         almost: false,
         iterations: 0,
+        basis: Default::default(),
     };
     if super::conic::relative_kkt(&crit, problem, &sol) <= 1e-8 {
         sol.objective = super::objective(&crit, problem, &sol.z);

@@ -6,12 +6,74 @@
 //! the rank vanishes.
 
 use super::conic::minmax_lp;
+use super::simplex::{self, Basis, StepBasis};
 use super::{Problem, RecruitError, Solution};
 
 /// Relative tolerance for "at the bound" and "positive multiplier".
 const TOL: f64 = 1e-7;
 
+/// The result of one LP step: the solution, beta, the multipliers of the rows x_i <= beta,
+/// and whether the solver knows the primal solution and the multipliers to be unique (an
+/// interior-point solution is the centre of the optimal faces, a simplex vertex need not
+/// be: where either is not unique, the vertex is replaced by the interior-point solution so
+/// that the iteration takes the same path).
+pub(super) struct Step {
+    pub sol: Solution,
+    pub beta: f64,
+    pub at_max: Vec<f64>,
+    pub unique_primal: bool,
+    pub unique_dual: bool,
+}
+
+fn conic_step(work: &Problem, active: &[bool], eps: f64) -> Result<Step, RecruitError> {
+    let (sol, beta, at_max) = minmax_lp(work, active, eps)?;
+    Ok(Step {
+        sol,
+        beta,
+        at_max,
+        unique_primal: true,
+        unique_dual: true,
+    })
+}
+
+/// The iteration with the interior-point LP ([`minmax_lp`]) at every step.
 pub fn solve(problem: &Problem, eps: f64) -> Result<Solution, RecruitError> {
+    iterate(problem, eps, |work, active, _| conic_step(work, active, eps))
+}
+
+/// The iteration with the dual simplex at every step ([`simplex::minmax_step`]), each step
+/// started from the basis of the same step of `warm` (the previous frame). A step falls
+/// back to the interior-point LP where the simplex cannot verify its optimum, or where the
+/// vertex's multipliers may differ from the interior-point ones (a degenerate vertex) and,
+/// at the last step, where the vertex itself may (alternative optima). The bases of every
+/// step are returned in the solution.
+pub fn solve_simplex(
+    problem: &Problem,
+    eps: f64,
+    warm: Option<&Basis>,
+) -> Result<Solution, RecruitError> {
+    let mut bases: Vec<StepBasis> = Vec::new();
+    let mut sol = iterate(problem, eps, |work, active, k| {
+        let mut basis = StepBasis::default();
+        let from = warm.and_then(|w| w.step(k));
+        let step = simplex::minmax_step(work, active, eps, from, &mut basis);
+        bases.push(basis);
+        match step {
+            Some(Ok(s)) if s.unique_dual => Ok(s),
+            Some(Err(e)) => Err(e),
+            _ => conic_step(work, active, eps),
+        }
+    })?;
+    sol.basis = Basis::from_steps(bases);
+    Ok(sol)
+}
+
+/// The iteration of Fig 2.10 with `lp(work, active, step index)` solving each step.
+fn iterate(
+    problem: &Problem,
+    eps: f64,
+    mut lp: impl FnMut(&Problem, &[bool], usize) -> Result<Step, RecruitError>,
+) -> Result<Solution, RecruitError> {
     let na = problem.n_actuators();
     let nm = problem.n_muscles;
     let mut work = problem.clone();
@@ -19,8 +81,14 @@ pub fn solve(problem: &Problem, eps: f64) -> Result<Solution, RecruitError> {
     let mut z = vec![0.0; na];
     let mut result: Option<Solution> = None;
     let mut iterations = 0;
-    for _step in 0..na + 1 {
-        let (sol, beta, at_max) = minmax_lp(&work, &active, eps)?;
+    for step in 0..na + 1 {
+        let Step {
+            mut sol,
+            beta,
+            at_max,
+            unique_primal,
+            ..
+        } = lp(&work, &active, step)?;
         iterations += sol.iterations;
         let almost = sol.almost || result.as_ref().is_some_and(|r| r.almost);
         if result.is_none() {
@@ -42,15 +110,17 @@ pub fn solve(problem: &Problem, eps: f64) -> Result<Solution, RecruitError> {
             }
         }
         let remaining = (0..na).filter(|&i| active[i]).count();
-        let finish = |z: &mut Vec<f64>, active: &[bool]| {
+        if determined.len() == remaining || determined.is_empty() || beta.abs() < 1e-9 {
+            if determined.len() < remaining && !unique_primal {
+                // the undetermined actuators keep this step's values: those of the centre
+                // of the optimal face
+                sol.z = minmax_lp(&work, &active, eps)?.0.z;
+            }
             for i in 0..na {
                 if active[i] {
                     z[i] = sol.z[i];
                 }
             }
-        };
-        if determined.len() == remaining || determined.is_empty() || beta.abs() < 1e-9 {
-            finish(&mut z, &active);
             let mut out = result.take().unwrap();
             out.z = z;
             out.iterations = iterations;

@@ -17,6 +17,7 @@ pub mod conic;
 pub mod dual;
 pub mod minmax;
 mod rank;
+pub mod simplex;
 
 use crate::model::Model;
 use crate::workspace::Workspace;
@@ -208,8 +209,10 @@ pub struct Solution {
     pub objective: f64,
     /// the solver reached its tolerances only approximately
     pub almost: bool,
-    /// interior-point iterations (summed over min/max steps)
+    /// interior-point iterations or simplex pivots (summed over min/max steps)
     pub iterations: u32,
+    /// the simplex bases (p = 1, min/max), the next frame's starting point
+    pub basis: simplex::Basis,
 }
 
 /// Design weight c_i of every actuator and the normalization K = max c_i f_max,i.
@@ -341,7 +344,9 @@ pub fn objective(criterion: &Criterion, problem: &Problem, z: &[f64]) -> f64 {
 /// Largest exponent of the polynomial criterion that [`solve_from`] gives to [`dual::solve`].
 const DUAL_MAX_EXPONENT: f64 = 6.0;
 
-/// Solves one frame's problem: for the polynomial criterion with 1 < p <= 6 first by Newton's
+/// Solves one frame's problem: the linear criterion (p = 1) and the steps of min/max by the
+/// dual simplex from the previous frame's basis ([`simplex`], verified, else the
+/// interior-point path); for the polynomial criterion with 1 < p <= 6 first by Newton's
 /// method on the dual ([`dual::solve`], from the previous frame's multipliers), then from the
 /// previous frame's solution where a criterion is smooth (an active-set Newton method whose
 /// result is accepted only as a verified KKT point, [`conic::warm`]), else, or when that
@@ -351,6 +356,16 @@ pub fn solve_from(
     problem: &Problem,
     previous: Option<&Solution>,
 ) -> Result<Solution, RecruitError> {
+    let basis = previous.map(|s| &s.basis).filter(|b| !b.is_empty());
+    match *criterion {
+        Criterion::Polynomial { p: 1.0 } => {
+            if let Some(r) = simplex::linear(problem, basis) {
+                return r;
+            }
+        }
+        Criterion::MinMax { eps } => return minmax::solve_simplex(problem, eps, basis),
+        _ => {}
+    }
     if let Criterion::Polynomial { p } = *criterion {
         // beyond p = 6 the dual iteration often stalls (the conjugate of |x|^p has
         // curvature without bound at 0) and the primal warm start is faster

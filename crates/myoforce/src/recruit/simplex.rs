@@ -1,0 +1,1028 @@
+//! A bounded-variable dual simplex for the linear programs of recruitment: the polynomial
+//! criterion with p = 1 (Eqn 2.21 with p = 1, dissertation 2.3.8) and the LP steps of the
+//! min/max iteration (Eqn 2.35-2.37, Fig 2.10).
+//!
+//! The LP is `min c^T x, A x = b, lo <= x <= up` with one logical column e_r per row (fixed
+//! at zero for an equality), so the logical basis is always available. Infinite bounds are
+//! replaced by a large artificial box; a result that leans on an artificial bound is not
+//! accepted. With every variable boxed, any basis becomes dual feasible once each nonbasic
+//! variable sits at the bound its reduced cost asks for, so the dual simplex starts from the
+//! previous frame's basis as it is (b and A change from frame to frame, the costs do not):
+//! usually only a few pivots follow. The ratio test flips bounded variables across their
+//! breakpoints (the long-step dual ratio test) and picks, among near ties, the largest pivot
+//! (Harris); after a run of degenerate pivots it switches to Bland's rule until the dual
+//! objective moves again, so it cannot cycle. The explicit inverse of the basis (n_dof x
+//! n_dof) is updated by elementary row operations and recomputed by Gauss-Jordan elimination
+//! with partial pivoting every [`REFACTOR`] pivots and before the result is checked.
+//!
+//! A result is returned only after it is verified: A z = b and the bounds to 1e-9 relative to
+//! the problem's scale, reduced costs of the right sign to 1e-9 relative to the costs. The
+//! caller falls back to the interior-point path ([`super::conic`]) otherwise.
+
+use super::minmax::Step;
+use super::{Criterion, Problem, RecruitError, Solution};
+use nalgebra::DMatrix;
+
+/// Pivots between recomputations of the basis inverse.
+const REFACTOR: u32 = 40;
+/// Consecutive degenerate pivots after which Bland's rule takes over.
+const STALL: u32 = 30;
+/// Relative primal and dual tolerances.
+const TOL: f64 = 1e-9;
+
+/// Position of a variable in the simplex.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Status {
+    Basic,
+    Lower,
+    Upper,
+}
+
+/// One LP's final basis: the status of every column (structural, then logical) and, for a
+/// min/max step, the constraints x_i <= beta (actuator, sign) that were rows of it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct StepBasis {
+    status: Vec<Status>,
+    rows: Vec<(usize, i8)>,
+}
+
+/// The simplex bases of a frame (one per LP solved: one for p = 1, one per min/max step),
+/// carried to the next frame as its starting point.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Basis {
+    steps: Vec<StepBasis>,
+}
+
+impl Basis {
+    /// Whether there is anything to start from.
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+
+    pub(crate) fn from_steps(steps: Vec<StepBasis>) -> Basis {
+        Basis { steps }
+    }
+
+    /// The basis of LP `k` (min/max step k).
+    pub(crate) fn step(&self, k: usize) -> Option<&StepBasis> {
+        self.steps.get(k)
+    }
+}
+
+/// `min c^T x, A x = b, lo <= x <= up`; columns n.. are the logicals e_r.
+struct Lp {
+    m: usize,
+    n: usize,
+    a: DMatrix<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    lo: Vec<f64>,
+    up: Vec<f64>,
+    /// the bound is an artificial replacement of an infinite one
+    art_lo: Vec<bool>,
+    art_up: Vec<bool>,
+}
+
+impl Lp {
+    /// An LP with `m` equality rows and `n` structural columns, all bounds [0, 0].
+    fn new(m: usize, n: usize) -> Lp {
+        Lp {
+            m,
+            n,
+            a: DMatrix::zeros(m, n),
+            b: vec![0.0; m],
+            c: vec![0.0; n + m],
+            lo: vec![0.0; n + m],
+            up: vec![0.0; n + m],
+            art_lo: vec![false; n + m],
+            art_up: vec![false; n + m],
+        }
+    }
+
+    /// Sets the bounds of column j; infinite ones become the artificial box +-`big`.
+    fn bounds(&mut self, j: usize, lo: f64, up: f64, big: f64) {
+        self.art_lo[j] = !lo.is_finite();
+        self.art_up[j] = !up.is_finite();
+        self.lo[j] = if lo.is_finite() { lo } else { -big };
+        self.up[j] = if up.is_finite() { up } else { big };
+    }
+
+    fn dot(&self, j: usize, v: &[f64]) -> f64 {
+        if j < self.n {
+            self.a.column(j).iter().zip(v).map(|(a, b)| a * b).sum()
+        } else {
+            v[j - self.n]
+        }
+    }
+
+    /// out += s a_j
+    fn axpy(&self, j: usize, s: f64, out: &mut [f64]) {
+        if j < self.n {
+            for (o, a) in out.iter_mut().zip(self.a.column(j).iter()) {
+                *o += s * a;
+            }
+        } else {
+            out[j - self.n] += s;
+        }
+    }
+
+    /// The scale of the variables (largest finite bound, at least 1).
+    fn x_scale(&self) -> f64 {
+        (0..self.n + self.m).fold(1.0f64, |s, j| {
+            let mut s = s;
+            if !self.art_lo[j] {
+                s = s.max(self.lo[j].abs());
+            }
+            if !self.art_up[j] {
+                s = s.max(self.up[j].abs());
+            }
+            s
+        })
+    }
+}
+
+/// The size of the artificial box for an LP whose finite data are of size `scale`.
+fn big(scale: f64) -> f64 {
+    1e6 * scale.max(1.0)
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Outcome {
+    Optimal,
+    Infeasible,
+    Failed,
+}
+
+/// Inverse by Gauss-Jordan elimination with partial pivoting; `None` if a pivot falls below
+/// 1e-11 of the largest entry.
+fn invert(mut a: DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let m = a.nrows();
+    let mut inv = DMatrix::identity(m, m);
+    if m == 0 {
+        return Some(inv);
+    }
+    let scale = a.amax();
+    if !(scale > 0.0 && scale.is_finite()) {
+        return None;
+    }
+    for k in 0..m {
+        let mut p = k;
+        for i in k + 1..m {
+            if a[(i, k)].abs() > a[(p, k)].abs() {
+                p = i;
+            }
+        }
+        if !(a[(p, k)].abs() > 1e-11 * scale) {
+            return None;
+        }
+        if p != k {
+            a.swap_rows(p, k);
+            inv.swap_rows(p, k);
+        }
+        let piv = 1.0 / a[(k, k)];
+        for c in 0..m {
+            a[(k, c)] *= piv;
+            inv[(k, c)] *= piv;
+        }
+        for i in 0..m {
+            let f = a[(i, k)];
+            if i == k || f == 0.0 {
+                continue;
+            }
+            for c in 0..m {
+                a[(i, c)] -= f * a[(k, c)];
+                inv[(i, c)] -= f * inv[(k, c)];
+            }
+        }
+    }
+    Some(inv)
+}
+
+struct Simplex<'a> {
+    lp: &'a Lp,
+    status: Vec<Status>,
+    /// the basic column of each row
+    head: Vec<usize>,
+    binv: DMatrix<f64>,
+    x: Vec<f64>,
+    /// reduced costs (zero for basic columns)
+    d: Vec<f64>,
+    /// simplex multipliers pi = B^-T c_B
+    pi: Vec<f64>,
+    iterations: u32,
+    tol_p: f64,
+    tol_d: f64,
+}
+
+impl<'a> Simplex<'a> {
+    /// Starts from `hint` (a status per column) if it is a basis of this LP, else from the
+    /// logical basis with the hint's positions of the nonbasic columns.
+    fn start(lp: &'a Lp, hint: Option<&[Status]>) -> Simplex<'a> {
+        let total = lp.n + lp.m;
+        let cmax = lp.c.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        let mut s = Simplex {
+            lp,
+            status: vec![Status::Lower; total],
+            head: (lp.n..total).collect(),
+            binv: DMatrix::identity(lp.m, lp.m),
+            x: vec![0.0; total],
+            d: vec![0.0; total],
+            pi: vec![0.0; lp.m],
+            iterations: 0,
+            tol_p: TOL * lp.x_scale(),
+            tol_d: TOL * if cmax > 0.0 { cmax } else { 1.0 },
+        };
+        let mut warm = false;
+        if let Some(h) = hint.filter(|h| h.len() == total) {
+            let head: Vec<usize> = (0..total).filter(|&j| h[j] == Status::Basic).collect();
+            if head.len() == lp.m {
+                s.status.copy_from_slice(h);
+                s.head = head;
+                warm = s.factor();
+            }
+            if !warm {
+                for j in 0..total {
+                    s.status[j] = match h[j] {
+                        Status::Upper if j < lp.n => Status::Upper,
+                        _ => Status::Lower,
+                    };
+                }
+            }
+        }
+        if !warm {
+            s.head = (lp.n..total).collect();
+            for j in lp.n..total {
+                s.status[j] = Status::Basic;
+            }
+            s.binv = DMatrix::identity(lp.m, lp.m);
+        }
+        s.compute_dual();
+        // dual feasibility by the position of every nonbasic column
+        for j in 0..total {
+            if s.status[j] == Status::Basic {
+                continue;
+            }
+            s.status[j] = if lp.lo[j] == lp.up[j] {
+                Status::Lower
+            } else if s.d[j] > s.tol_d {
+                Status::Lower
+            } else if s.d[j] < -s.tol_d {
+                Status::Upper
+            } else if hint.is_some_and(|h| h.len() == total) {
+                s.status[j]
+            } else if lp.art_lo[j] && !lp.art_up[j] {
+                Status::Upper
+            } else {
+                Status::Lower
+            };
+        }
+        s.compute_primal();
+        s
+    }
+
+    /// Recomputes the basis inverse; false if the basis is singular.
+    fn factor(&mut self) -> bool {
+        let m = self.lp.m;
+        let mut b = DMatrix::zeros(m, m);
+        for (k, &j) in self.head.iter().enumerate() {
+            if j < self.lp.n {
+                b.set_column(k, &self.lp.a.column(j));
+            } else {
+                b[(j - self.lp.n, k)] = 1.0;
+            }
+        }
+        match invert(b) {
+            Some(inv) => {
+                self.binv = inv;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Nonbasic columns at their bounds, basic ones from B x_B = b - N x_N.
+    fn compute_primal(&mut self) {
+        let lp = self.lp;
+        let mut r = lp.b.clone();
+        for j in 0..lp.n + lp.m {
+            match self.status[j] {
+                Status::Basic => continue,
+                Status::Lower => self.x[j] = lp.lo[j],
+                Status::Upper => self.x[j] = lp.up[j],
+            }
+            if self.x[j] != 0.0 {
+                lp.axpy(j, -self.x[j], &mut r);
+            }
+        }
+        for k in 0..lp.m {
+            let v: f64 = (0..lp.m).map(|c| self.binv[(k, c)] * r[c]).sum();
+            self.x[self.head[k]] = v;
+        }
+    }
+
+    /// pi = B^-T c_B and the reduced costs d = c - A^T pi.
+    fn compute_dual(&mut self) {
+        let lp = self.lp;
+        for c in 0..lp.m {
+            self.pi[c] = (0..lp.m)
+                .map(|k| lp.c[self.head[k]] * self.binv[(k, c)])
+                .sum();
+        }
+        for j in 0..lp.n + lp.m {
+            self.d[j] = if self.status[j] == Status::Basic {
+                0.0
+            } else {
+                lp.c[j] - lp.dot(j, &self.pi)
+            };
+        }
+    }
+
+    /// The row whose basic variable violates its bounds the most relative to the row's
+    /// norm in B^-1 (dual steepest edge with exact weights); Bland: the lowest column.
+    fn leaving(&self, bland: bool) -> Option<(usize, f64)> {
+        let lp = self.lp;
+        let mut best: Option<(usize, f64, f64)> = None;
+        for k in 0..lp.m {
+            let j = self.head[k];
+            let v = self.x[j];
+            let delta = if v < lp.lo[j] - self.tol_p {
+                v - lp.lo[j]
+            } else if v > lp.up[j] + self.tol_p {
+                v - lp.up[j]
+            } else {
+                continue;
+            };
+            let score = if bland {
+                -(j as f64)
+            } else {
+                let w: f64 = (0..lp.m).map(|c| self.binv[(k, c)].powi(2)).sum();
+                delta * delta / w.max(1e-300)
+            };
+            if best.is_none_or(|b| score > b.2) {
+                best = Some((k, delta, score));
+            }
+        }
+        best.map(|(k, delta, _)| (k, delta))
+    }
+
+    /// Runs the dual simplex from a dual feasible basis.
+    fn run(&mut self, max_iter: u32) -> Outcome {
+        let lp = self.lp;
+        let total = lp.n + lp.m;
+        let mut since_factor = 0u32;
+        let mut degenerate = 0u32;
+        let mut cleanups = 0;
+        let mut rho = vec![0.0; lp.m];
+        let mut alpha_row = vec![0.0; total];
+        let mut work = vec![0.0; lp.m];
+        loop {
+            if self.iterations >= max_iter {
+                return Outcome::Failed;
+            }
+            let bland = degenerate >= STALL;
+            let Some((r, delta)) = self.leaving(bland) else {
+                // optimal to the tolerances: check once more from a fresh factorization
+                if !self.factor() {
+                    return Outcome::Failed;
+                }
+                self.compute_primal();
+                self.compute_dual();
+                since_factor = 0;
+                if self.leaving(false).is_some() {
+                    continue;
+                }
+                let mut flipped = false;
+                for j in 0..total {
+                    if lp.lo[j] == lp.up[j] {
+                        continue;
+                    }
+                    match self.status[j] {
+                        Status::Lower if self.d[j] < -self.tol_d => {
+                            self.status[j] = Status::Upper;
+                            flipped = true;
+                        }
+                        Status::Upper if self.d[j] > self.tol_d => {
+                            self.status[j] = Status::Lower;
+                            flipped = true;
+                        }
+                        _ => {}
+                    }
+                }
+                if !flipped {
+                    return Outcome::Optimal;
+                }
+                cleanups += 1;
+                if cleanups > 5 {
+                    return Outcome::Failed;
+                }
+                self.compute_primal();
+                continue;
+            };
+            let p = self.head[r];
+            // x_p must rise (delta < 0) or fall (delta > 0)
+            let rise = delta < 0.0;
+            for c in 0..lp.m {
+                rho[c] = self.binv[(r, c)];
+            }
+            let mut amax = 0.0f64;
+            for j in 0..total {
+                alpha_row[j] = if self.status[j] == Status::Basic || lp.lo[j] == lp.up[j] {
+                    0.0
+                } else {
+                    lp.dot(j, &rho)
+                };
+                amax = amax.max(alpha_row[j].abs());
+            }
+            let piv_tol = 1e-9 * amax.max(1e-300);
+            // breakpoints (ratio, column)
+            let mut cand: Vec<(f64, usize)> = Vec::new();
+            for j in 0..total {
+                let a = alpha_row[j];
+                if a.abs() <= piv_tol {
+                    continue;
+                }
+                let at = if rise { a } else { -a };
+                let t = match self.status[j] {
+                    Status::Lower if at < 0.0 => self.d[j].max(0.0) / a.abs(),
+                    Status::Upper if at > 0.0 => (-self.d[j]).max(0.0) / a.abs(),
+                    _ => continue,
+                };
+                cand.push((t, j));
+            }
+            if cand.is_empty() {
+                return self.infeasible();
+            }
+            cand.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            // long step: pass breakpoints while the dual objective still rises
+            let mut slope = delta.abs();
+            let mut first = 0;
+            let mut entering = None;
+            if bland {
+                // the lowest column among the smallest ratios
+                let t0 = cand[0].0;
+                entering = cand.iter().filter(|c| c.0 <= t0).map(|c| c.1).min();
+            } else {
+                while first < cand.len() {
+                    let j = cand[first].1;
+                    let range = lp.up[j] - lp.lo[j];
+                    let art = lp.art_lo[j] || lp.art_up[j];
+                    let after = slope - alpha_row[j].abs() * range;
+                    if after > 0.0 && !art && first + 1 < cand.len() {
+                        slope = after;
+                        first += 1;
+                        continue;
+                    }
+                    // Harris: among the breakpoints up to the smallest relaxed ratio,
+                    // the largest pivot
+                    let bound = cand[first..]
+                        .iter()
+                        .map(|&(_, k)| (self.d[k].abs() + self.tol_d) / alpha_row[k].abs())
+                        .fold(f64::INFINITY, f64::min);
+                    let mut pick = cand[first].1;
+                    for &(t, k) in &cand[first..] {
+                        if t > bound {
+                            break;
+                        }
+                        if alpha_row[k].abs() > alpha_row[pick].abs() {
+                            pick = k;
+                        }
+                    }
+                    entering = Some(pick);
+                    break;
+                }
+            }
+            let Some(q) = entering else {
+                return Outcome::Failed;
+            };
+            // flip the passed breakpoints (those before `first` in the long step)
+            let flips: Vec<usize> = if bland {
+                Vec::new()
+            } else {
+                cand[..first].iter().map(|c| c.1).filter(|&j| j != q).collect()
+            };
+            if !flips.is_empty() {
+                work.iter_mut().for_each(|w| *w = 0.0);
+                for &j in &flips {
+                    let (from, to, st) = match self.status[j] {
+                        Status::Lower => (lp.lo[j], lp.up[j], Status::Upper),
+                        _ => (lp.up[j], lp.lo[j], Status::Lower),
+                    };
+                    self.status[j] = st;
+                    self.x[j] = to;
+                    lp.axpy(j, to - from, &mut work);
+                }
+                for k in 0..lp.m {
+                    let v: f64 = (0..lp.m).map(|c| self.binv[(k, c)] * work[c]).sum();
+                    self.x[self.head[k]] -= v;
+                }
+            }
+            // the entering column B^-1 a_q
+            work.iter_mut().for_each(|w| *w = 0.0);
+            lp.axpy(q, 1.0, &mut work);
+            let col: Vec<f64> = (0..lp.m)
+                .map(|k| (0..lp.m).map(|c| self.binv[(k, c)] * work[c]).sum())
+                .collect();
+            let arq = col[r];
+            if (arq - alpha_row[q]).abs() > 1e-7 * (1.0 + arq.abs()) || arq == 0.0 {
+                // the inverse has drifted: recompute and retry
+                if since_factor == 0 || !self.factor() {
+                    return Outcome::Failed;
+                }
+                self.compute_primal();
+                self.compute_dual();
+                since_factor = 0;
+                continue;
+            }
+            // primal step: x_p onto the bound it violated
+            let target = if rise { lp.lo[p] } else { lp.up[p] };
+            let step = (self.x[p] - target) / arq;
+            for k in 0..lp.m {
+                self.x[self.head[k]] -= step * col[k];
+            }
+            self.x[q] += step;
+            self.x[p] = target;
+            // dual step
+            let theta = self.d[q] / alpha_row[q];
+            if theta.abs() * amax <= self.tol_d {
+                degenerate += 1;
+            } else {
+                degenerate = 0;
+            }
+            for j in 0..total {
+                if self.status[j] != Status::Basic && alpha_row[j] != 0.0 {
+                    self.d[j] -= theta * alpha_row[j];
+                }
+            }
+            self.d[q] = 0.0;
+            self.d[p] = -theta;
+            self.status[p] = if rise { Status::Lower } else { Status::Upper };
+            self.status[q] = Status::Basic;
+            self.head[r] = q;
+            // B^-1 update
+            for c in 0..lp.m {
+                self.binv[(r, c)] /= arq;
+            }
+            for k in 0..lp.m {
+                let f = col[k];
+                if k == r || f == 0.0 {
+                    continue;
+                }
+                for c in 0..lp.m {
+                    let v = self.binv[(r, c)];
+                    self.binv[(k, c)] -= f * v;
+                }
+            }
+            self.iterations += 1;
+            since_factor += 1;
+            if since_factor >= REFACTOR {
+                if !self.factor() {
+                    return Outcome::Failed;
+                }
+                self.compute_primal();
+                self.compute_dual();
+                since_factor = 0;
+            }
+        }
+    }
+
+    /// Infeasible, if the proof uses only true bounds.
+    fn infeasible(&self) -> Outcome {
+        let lp = self.lp;
+        let leans = (0..lp.n + lp.m).any(|j| match self.status[j] {
+            Status::Lower => lp.art_lo[j],
+            Status::Upper => lp.art_up[j],
+            Status::Basic => false,
+        });
+        if leans {
+            Outcome::Failed
+        } else {
+            Outcome::Infeasible
+        }
+    }
+
+    /// Whether the solution sits on an artificial bound (then it is not the LP's).
+    fn on_artificial(&self) -> bool {
+        let lp = self.lp;
+        (0..lp.n + lp.m).any(|j| {
+            (lp.art_lo[j] && self.x[j] <= lp.lo[j] + self.tol_p)
+                || (lp.art_up[j] && self.x[j] >= lp.up[j] - self.tol_p)
+        })
+    }
+
+    /// Some nonbasic column could move without changing the objective: the primal optimum
+    /// may not be unique.
+    fn dual_degenerate(&self) -> bool {
+        let lp = self.lp;
+        (0..lp.n + lp.m).any(|j| {
+            self.status[j] != Status::Basic
+                && lp.lo[j] != lp.up[j]
+                && self.d[j].abs() <= 1e3 * self.tol_d
+        })
+    }
+
+    /// Some basic variable is at a bound: the multipliers may not be unique.
+    fn primal_degenerate(&self) -> bool {
+        let lp = self.lp;
+        self.head.iter().any(|&j| {
+            self.x[j] <= lp.lo[j] + 1e3 * self.tol_p || self.x[j] >= lp.up[j] - 1e3 * self.tol_p
+        })
+    }
+}
+
+/// A variable of the p = 1 LP: z_i = offset + sign w with w in its bounds.
+struct Piece {
+    actuator: usize,
+    sign: f64,
+}
+
+/// The linear criterion (polynomial, p = 1): sum |alpha_i z_i - beta_i| subject to A z = b
+/// and the bounds, as an LP in which an actuator whose kink z = beta_i / alpha_i lies
+/// strictly inside its bounds is split into a part above and a part below the kink.
+///
+/// Returns `None` where the simplex could not produce a verified optimum (the caller then
+/// uses [`super::conic`]), `Some(Err(Infeasible))` on a proof of infeasibility.
+pub fn linear(problem: &Problem, warm: Option<&Basis>) -> Option<Result<Solution, RecruitError>> {
+    let (m, na) = (problem.n_dof(), problem.n_actuators());
+    let mut pieces: Vec<Piece> = Vec::with_capacity(na + 8);
+    let mut cost = Vec::with_capacity(na + 8);
+    let mut bounds: Vec<(f64, f64)> = Vec::with_capacity(na + 8);
+    let mut offset = vec![0.0; na];
+    let mut is_split = vec![false; na];
+    for i in 0..na {
+        let (al, be, lo, up) = (
+            problem.alpha[i],
+            problem.beta[i],
+            problem.lower[i],
+            problem.upper[i],
+        );
+        if !(al.is_finite() && be.is_finite()) || lo.is_nan() || up.is_nan() || lo > up {
+            return None;
+        }
+        let kink = if al != 0.0 { be / al } else { f64::NAN };
+        let w = al.abs();
+        let mut push = |sign: f64, c: f64, b: (f64, f64)| {
+            pieces.push(Piece { actuator: i, sign });
+            cost.push(c);
+            bounds.push(b);
+        };
+        if al == 0.0 {
+            push(1.0, 0.0, (lo, up));
+        } else if kink <= lo {
+            push(1.0, w, (lo, up));
+        } else if kink >= up {
+            push(1.0, -w, (lo, up));
+        } else {
+            offset[i] = kink;
+            is_split[i] = true;
+            push(1.0, w, (0.0, up - kink));
+            push(-1.0, w, (0.0, kink - lo));
+        }
+    }
+    let n = pieces.len();
+    let mut lp = Lp::new(m, n);
+    let scale = bounds
+        .iter()
+        .flat_map(|&(l, u)| [l, u])
+        .filter(|v| v.is_finite())
+        .fold(1.0f64, |s, v| s.max(v.abs()));
+    let box_size = big(scale);
+    for (j, piece) in pieces.iter().enumerate() {
+        let col = problem.a.column(piece.actuator);
+        for r in 0..m {
+            lp.a[(r, j)] = piece.sign * col[r];
+        }
+        lp.c[j] = cost[j];
+        lp.bounds(j, bounds[j].0, bounds[j].1, box_size);
+    }
+    for r in 0..m {
+        lp.b[r] = problem.b[r]
+            - (0..na)
+                .filter(|&i| offset[i] != 0.0)
+                .map(|i| problem.a[(r, i)] * offset[i])
+                .sum::<f64>();
+    }
+    if !lp.a.iter().chain(&lp.b).all(|v| v.is_finite()) {
+        return None;
+    }
+    let hint = warm
+        .and_then(|w| w.steps.first())
+        .map(|s| s.status.as_slice());
+    let mut s = Simplex::start(&lp, hint);
+    let outcome = s.run(50 * (m + n) as u32 + 100);
+    match outcome {
+        Outcome::Infeasible => return Some(Err(RecruitError::Infeasible)),
+        Outcome::Failed => return None,
+        Outcome::Optimal => {}
+    }
+    if s.on_artificial() {
+        return None;
+    }
+    // back to z, with the multipliers in the convention of `Solution`
+    let mut z = offset.clone();
+    for (j, piece) in pieces.iter().enumerate() {
+        let w = s.x[j].clamp(lp.lo[j], lp.up[j]);
+        z[piece.actuator] += piece.sign * w;
+    }
+    for i in 0..na {
+        z[i] = z[i].clamp(problem.lower[i], problem.upper[i]);
+    }
+    // bound multipliers: a piece at the bound of its z (a single piece at either bound; of
+    // a split actuator, the upper piece at its upper end is z = upper, the lower piece at
+    // its upper end is z = lower); the reduced cost per unit of z is sign * d
+    let mut lower_multiplier = vec![0.0; na];
+    let mut upper_multiplier = vec![0.0; na];
+    for (j, piece) in pieces.iter().enumerate() {
+        let i = piece.actuator;
+        let split = is_split[i];
+        let dz = piece.sign * s.d[j];
+        match (s.status[j], split, piece.sign > 0.0) {
+            (Status::Lower, false, _) => lower_multiplier[i] = dz.max(0.0),
+            (Status::Upper, false, _) => upper_multiplier[i] = (-dz).max(0.0),
+            (Status::Upper, true, true) => upper_multiplier[i] = (-dz).max(0.0),
+            (Status::Upper, true, false) => lower_multiplier[i] = dz.max(0.0),
+            _ => {}
+        }
+    }
+    let sol = Solution {
+        y: s.pi.iter().map(|v| -v).collect(),
+        lower_multiplier,
+        upper_multiplier,
+        objective: super::objective(&Criterion::Polynomial { p: 1.0 }, problem, &z),
+        z,
+        almost: false,
+        iterations: s.iterations,
+        basis: Basis {
+            steps: vec![StepBasis {
+                status: s.status.clone(),
+                rows: Vec::new(),
+            }],
+        },
+    };
+    verify(problem, &sol, &lp, &s).then_some(Ok(sol))
+}
+
+/// The result's own check: A z = b to 1e-9 relative to |b| and the size of A z's terms,
+/// the bounds, and reduced costs of the right sign.
+fn verify(problem: &Problem, sol: &Solution, lp: &Lp, s: &Simplex) -> bool {
+    let (m, na) = (problem.n_dof(), problem.n_actuators());
+    for r in 0..m {
+        let mut sum = 0.0;
+        let mut size = problem.b[r].abs();
+        for i in 0..na {
+            let t = problem.a[(r, i)] * sol.z[i];
+            sum += t;
+            size = size.max(t.abs());
+        }
+        if !((sum - problem.b[r]).abs() <= TOL * size.max(1.0)) {
+            return false;
+        }
+    }
+    if !(0..na).all(|i| sol.z[i] >= problem.lower[i] && sol.z[i] <= problem.upper[i]) {
+        return false;
+    }
+    (0..lp.n + lp.m).all(|j| {
+        lp.lo[j] == lp.up[j]
+            || match s.status[j] {
+                Status::Basic => true,
+                Status::Lower => s.d[j] >= -10.0 * s.tol_d,
+                Status::Upper => s.d[j] <= 10.0 * s.tol_d,
+            }
+    }) && s.d.iter().all(|v| v.is_finite())
+}
+
+/// One min/max step (the LP of [`super::conic::minmax_lp`]) by the dual simplex: variables
+/// z, beta and a slack per row x_i <= beta (and -x_i <= beta for reserves); only the rows of
+/// constraints that bind or are violated are generated, starting from those of the previous
+/// frame's same step, so that the basis stays of the size n_dof plus the muscles at beta.
+///
+/// Returns `None` where the simplex could not produce a verified optimum. `basis` receives
+/// this step's final basis.
+pub(super) fn minmax_step(
+    problem: &Problem,
+    active: &[bool],
+    eps: f64,
+    warm: Option<&StepBasis>,
+    basis: &mut StepBasis,
+) -> Option<Result<Step, RecruitError>> {
+    let (m, na, nm) = (problem.n_dof(), problem.n_actuators(), problem.n_muscles);
+    // candidate constraints sign * (alpha_i z_i - beta_i) <= beta
+    let mut cands: Vec<(usize, i8)> = Vec::new();
+    let mut beta_lo = f64::NEG_INFINITY;
+    for i in 0..na {
+        if !active[i] {
+            continue;
+        }
+        let (al, be, lo, up) = (
+            problem.alpha[i],
+            problem.beta[i],
+            problem.lower[i],
+            problem.upper[i],
+        );
+        if !(al.is_finite() && be.is_finite()) || lo.is_nan() || up.is_nan() || lo > up {
+            return None;
+        }
+        let signs: &[i8] = if i >= nm { &[1, -1] } else { &[1] };
+        for &sg in signs {
+            let sa = f64::from(sg) * al;
+            let zmin = if sa >= 0.0 { lo } else { up };
+            let least = if sa == 0.0 {
+                -f64::from(sg) * be
+            } else {
+                sa * zmin - f64::from(sg) * be
+            };
+            if least.is_finite() {
+                beta_lo = beta_lo.max(least);
+            }
+            cands.push((i, sg));
+        }
+        if i >= nm {
+            beta_lo = beta_lo.max(0.0);
+        }
+    }
+    let scale = (0..na)
+        .flat_map(|i| [problem.lower[i], problem.upper[i]])
+        .filter(|v| v.is_finite())
+        .fold(1.0f64, |s, v| s.max(v.abs()))
+        .max(beta_lo.abs());
+    let box_size = big(scale);
+    // rows to start with: the previous frame's that are still candidates, and every
+    // constraint of a variable without a finite bound
+    let mut rows: Vec<(usize, i8)> = warm
+        .map(|w| {
+            w.rows
+                .iter()
+                .copied()
+                .filter(|r| cands.contains(r))
+                .collect()
+        })
+        .unwrap_or_default();
+    for &(i, sg) in &cands {
+        if !(problem.lower[i].is_finite() && problem.upper[i].is_finite())
+            && !rows.contains(&(i, sg))
+        {
+            rows.push((i, sg));
+        }
+    }
+    // statuses of the structural columns z, beta carried over; per row its slack's
+    let mut prev_status: Option<Vec<Status>> = warm.map(|w| w.status.clone());
+    let mut prev_rows: Vec<(usize, i8)> = warm.map(|w| w.rows.clone()).unwrap_or_default();
+    let mut iterations = 0;
+    for _round in 0..cands.len() + 2 {
+        let k = rows.len();
+        let (n, mm) = (na + 1 + k, m + k);
+        let mut lp = Lp::new(mm, n);
+        for i in 0..na {
+            for r in 0..m {
+                lp.a[(r, i)] = problem.a[(r, i)];
+            }
+            lp.c[i] = if i < nm && active[i] {
+                eps * problem.alpha[i]
+            } else {
+                0.0
+            };
+            lp.bounds(i, problem.lower[i], problem.upper[i], box_size);
+        }
+        lp.c[na] = 1.0;
+        lp.bounds(
+            na,
+            if beta_lo.is_finite() {
+                beta_lo
+            } else {
+                f64::NEG_INFINITY
+            },
+            f64::INFINITY,
+            box_size,
+        );
+        for (kk, &(i, sg)) in rows.iter().enumerate() {
+            let (r, slack) = (m + kk, na + 1 + kk);
+            lp.a[(r, i)] = f64::from(sg) * problem.alpha[i];
+            lp.a[(r, na)] = -1.0;
+            lp.a[(r, slack)] = 1.0;
+            lp.b[r] = f64::from(sg) * problem.beta[i];
+            lp.bounds(slack, 0.0, f64::INFINITY, box_size);
+        }
+        lp.b[..m].copy_from_slice(problem.b.as_slice());
+        if !lp.a.iter().chain(&lp.b).all(|v| v.is_finite()) {
+            return None;
+        }
+        // the starting statuses: z and beta from before; a row kept keeps its slack's and
+        // logical's status, a new row starts with its slack basic
+        let hint = prev_status.as_ref().map(|ps| {
+            let pk = prev_rows.len();
+            let mut h = vec![Status::Lower; n + mm];
+            if ps.len() == na + 1 + pk + m + pk {
+                h[..na + 1].copy_from_slice(&ps[..na + 1]);
+                for r in 0..m {
+                    h[n + r] = ps[na + 1 + pk + r];
+                }
+            } else if ps.len() >= na + 1 {
+                h[..na + 1].copy_from_slice(&ps[..na + 1]);
+                for r in 0..m {
+                    h[n + r] = Status::Basic;
+                }
+            }
+            for (kk, row) in rows.iter().enumerate() {
+                match prev_rows.iter().position(|p| p == row) {
+                    Some(pp) if ps.len() == na + 1 + pk + m + pk => {
+                        h[na + 1 + kk] = ps[na + 1 + pp];
+                        h[n + m + kk] = ps[na + 1 + pk + m + pp];
+                    }
+                    _ => {
+                        h[na + 1 + kk] = Status::Basic;
+                        h[n + m + kk] = Status::Lower;
+                    }
+                }
+            }
+            h
+        });
+        let mut s = Simplex::start(&lp, hint.as_deref());
+        let outcome = s.run(50 * (mm + n) as u32 + 100);
+        iterations += s.iterations;
+        match outcome {
+            Outcome::Infeasible => return Some(Err(RecruitError::Infeasible)),
+            Outcome::Failed => return None,
+            Outcome::Optimal => {}
+        }
+        let z: Vec<f64> = (0..na)
+            .map(|i| s.x[i].clamp(problem.lower[i], problem.upper[i]))
+            .collect();
+        let beta = s.x[na];
+        // constraints violated by this solution become rows
+        let tol = TOL * scale;
+        let violated: Vec<(usize, i8)> = cands
+            .iter()
+            .copied()
+            .filter(|r| !rows.contains(r))
+            .filter(|&(i, sg)| {
+                f64::from(sg) * (problem.alpha[i] * z[i] - problem.beta[i]) - beta > tol
+            })
+            .collect();
+        prev_status = Some(s.status.clone());
+        prev_rows = rows.clone();
+        if !violated.is_empty() {
+            rows.extend(violated);
+            continue;
+        }
+        if s.on_artificial() {
+            return None;
+        }
+        // the optimum of the full step LP
+        let mut sol = Solution {
+            y: s.pi[..m].iter().map(|v| -v).collect(),
+            lower_multiplier: vec![0.0; na],
+            upper_multiplier: vec![0.0; na],
+            objective: beta,
+            z,
+            almost: false,
+            iterations,
+            basis: Basis::default(),
+        };
+        for i in 0..na {
+            let d = s.d[i];
+            match s.status[i] {
+                Status::Basic => {}
+                _ if lp.lo[i] == lp.up[i] => {
+                    sol.lower_multiplier[i] = d.max(0.0);
+                    sol.upper_multiplier[i] = (-d).max(0.0);
+                }
+                Status::Lower => sol.lower_multiplier[i] = d.max(0.0),
+                Status::Upper => sol.upper_multiplier[i] = (-d).max(0.0),
+            }
+        }
+        let mut at_max = vec![0.0; na];
+        for (kk, &(i, sg)) in rows.iter().enumerate() {
+            if sg > 0 {
+                at_max[i] = (-s.pi[m + kk]).max(0.0);
+            }
+        }
+        // check: A z = b, the constraints x_i <= beta, dual signs
+        if !verify(problem, &sol, &lp, &s) {
+            return None;
+        }
+        // the rows to start the next frame with: the binding ones
+        let keep: Vec<usize> = (0..rows.len())
+            .filter(|&kk| {
+                let slack = na + 1 + kk;
+                s.status[slack] != Status::Basic || s.x[slack] <= 0.05 * beta.abs().max(1e-3)
+            })
+            .collect();
+        let pk = rows.len();
+        let mut status: Vec<Status> = s.status[..na + 1].to_vec();
+        status.extend(keep.iter().map(|&kk| s.status[na + 1 + kk]));
+        status.extend_from_slice(&s.status[na + 1 + pk..na + 1 + pk + m]);
+        status.extend(keep.iter().map(|&kk| s.status[na + 1 + pk + m + kk]));
+        // (a dropped row takes its basic slack along, so the count of basic columns stays)
+        *basis = StepBasis {
+            status,
+            rows: keep.iter().map(|&kk| rows[kk]).collect(),
+        };
+        return Some(Ok(Step {
+            sol,
+            beta,
+            at_max,
+            unique_primal: !s.dual_degenerate(),
+            unique_dual: !s.primal_degenerate(),
+        }));
+    }
+    None
+}
