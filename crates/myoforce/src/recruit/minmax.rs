@@ -38,7 +38,9 @@ fn conic_step(work: &Problem, active: &[bool], eps: f64) -> Result<Step, Recruit
 
 /// The iteration with the interior-point LP ([`minmax_lp`]) at every step.
 pub fn solve(problem: &Problem, eps: f64) -> Result<Solution, RecruitError> {
-    iterate(problem, eps, |work, active, _| conic_step(work, active, eps))
+    iterate(problem, eps, |work, active, _| {
+        conic_step(work, active, eps)
+    })
 }
 
 /// The iteration with the dual simplex at every step ([`simplex::minmax_step`]), each step

@@ -29,6 +29,8 @@ const REFACTOR: u32 = 40;
 const STALL: u32 = 30;
 /// Relative primal and dual tolerances.
 const TOL: f64 = 1e-9;
+/// A min/max row whose slack is below this fraction of beta is kept for the next frame.
+const KEEP: f64 = 0.2;
 
 /// Position of a variable in the simplex.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -198,8 +200,7 @@ fn invert(mut a: DMatrix<f64>) -> Option<DMatrix<f64>> {
     Some(inv)
 }
 
-struct Simplex<'a> {
-    lp: &'a Lp,
+struct Simplex {
     status: Vec<Status>,
     /// the basic column of each row
     head: Vec<usize>,
@@ -210,18 +211,19 @@ struct Simplex<'a> {
     /// simplex multipliers pi = B^-T c_B
     pi: Vec<f64>,
     iterations: u32,
+    /// pivots since the inverse was last recomputed
+    since_factor: u32,
     tol_p: f64,
     tol_d: f64,
 }
 
-impl<'a> Simplex<'a> {
+impl Simplex {
     /// Starts from `hint` (a status per column) if it is a basis of this LP, else from the
     /// logical basis with the hint's positions of the nonbasic columns.
-    fn start(lp: &'a Lp, hint: Option<&[Status]>) -> Simplex<'a> {
+    fn start(lp: &Lp, hint: Option<&[Status]>) -> Simplex {
         let total = lp.n + lp.m;
         let cmax = lp.c.iter().fold(0.0f64, |s, v| s.max(v.abs()));
         let mut s = Simplex {
-            lp,
             status: vec![Status::Lower; total],
             head: (lp.n..total).collect(),
             binv: DMatrix::identity(lp.m, lp.m),
@@ -229,6 +231,7 @@ impl<'a> Simplex<'a> {
             d: vec![0.0; total],
             pi: vec![0.0; lp.m],
             iterations: 0,
+            since_factor: 0,
             tol_p: TOL * lp.x_scale(),
             tol_d: TOL * if cmax > 0.0 { cmax } else { 1.0 },
         };
@@ -238,7 +241,7 @@ impl<'a> Simplex<'a> {
             if head.len() == lp.m {
                 s.status.copy_from_slice(h);
                 s.head = head;
-                warm = s.factor();
+                warm = s.factor(lp);
             }
             if !warm {
                 for j in 0..total {
@@ -256,7 +259,7 @@ impl<'a> Simplex<'a> {
             }
             s.binv = DMatrix::identity(lp.m, lp.m);
         }
-        s.compute_dual();
+        s.compute_dual(lp);
         // dual feasibility by the position of every nonbasic column
         for j in 0..total {
             if s.status[j] == Status::Basic {
@@ -276,19 +279,71 @@ impl<'a> Simplex<'a> {
                 Status::Lower
             };
         }
-        s.compute_primal();
+        s.compute_primal(lp);
+        s
+    }
+
+    /// The simplex of `old` (an optimum of an LP with `old_n` structural columns and
+    /// `old_m` rows) for `lp`, the same LP with rows and one structural column per new row
+    /// appended (its slack: the new rows' columns are zero in the old structural columns
+    /// except for z and beta). The slacks enter the basis, so the inverse extends without a
+    /// new factorization and the basis stays dual feasible.
+    fn extend(lp: &Lp, old: Simplex, old_n: usize, old_m: usize) -> Simplex {
+        let total = lp.n + lp.m;
+        let map = |j: usize| if j < old_n { j } else { lp.n + (j - old_n) };
+        let mut status = vec![Status::Lower; total];
+        for j in 0..old_n + old_m {
+            status[map(j)] = old.status[j];
+        }
+        let mut head: Vec<usize> = old.head.iter().map(|&j| map(j)).collect();
+        for j in old_n..lp.n {
+            status[j] = Status::Basic;
+            head.push(j);
+        }
+        let mut binv = DMatrix::zeros(lp.m, lp.m);
+        binv.view_mut((0, 0), (old_m, old_m)).copy_from(&old.binv);
+        for r in old_m..lp.m {
+            binv[(r, r)] = 1.0;
+            for c in 0..old_m {
+                let mut v = 0.0;
+                for k in 0..old_m {
+                    let j = head[k];
+                    if j < lp.n {
+                        let a = lp.a[(r, j)];
+                        if a != 0.0 {
+                            v -= a * old.binv[(k, c)];
+                        }
+                    }
+                }
+                binv[(r, c)] = v;
+            }
+        }
+        let mut s = Simplex {
+            status,
+            head,
+            binv,
+            x: vec![0.0; total],
+            d: vec![0.0; total],
+            pi: vec![0.0; lp.m],
+            iterations: old.iterations,
+            since_factor: old.since_factor,
+            tol_p: old.tol_p,
+            tol_d: old.tol_d,
+        };
+        s.compute_dual(lp);
+        s.compute_primal(lp);
         s
     }
 
     /// Recomputes the basis inverse; false if the basis is singular.
-    fn factor(&mut self) -> bool {
-        let m = self.lp.m;
+    fn factor(&mut self, lp: &Lp) -> bool {
+        let m = lp.m;
         let mut b = DMatrix::zeros(m, m);
         for (k, &j) in self.head.iter().enumerate() {
-            if j < self.lp.n {
-                b.set_column(k, &self.lp.a.column(j));
+            if j < lp.n {
+                b.set_column(k, &lp.a.column(j));
             } else {
-                b[(j - self.lp.n, k)] = 1.0;
+                b[(j - lp.n, k)] = 1.0;
             }
         }
         match invert(b) {
@@ -301,8 +356,7 @@ impl<'a> Simplex<'a> {
     }
 
     /// Nonbasic columns at their bounds, basic ones from B x_B = b - N x_N.
-    fn compute_primal(&mut self) {
-        let lp = self.lp;
+    fn compute_primal(&mut self, lp: &Lp) {
         let mut r = lp.b.clone();
         for j in 0..lp.n + lp.m {
             match self.status[j] {
@@ -321,8 +375,7 @@ impl<'a> Simplex<'a> {
     }
 
     /// pi = B^-T c_B and the reduced costs d = c - A^T pi.
-    fn compute_dual(&mut self) {
-        let lp = self.lp;
+    fn compute_dual(&mut self, lp: &Lp) {
         for c in 0..lp.m {
             self.pi[c] = (0..lp.m)
                 .map(|k| lp.c[self.head[k]] * self.binv[(k, c)])
@@ -339,8 +392,7 @@ impl<'a> Simplex<'a> {
 
     /// The row whose basic variable violates its bounds the most relative to the row's
     /// norm in B^-1 (dual steepest edge with exact weights); Bland: the lowest column.
-    fn leaving(&self, bland: bool) -> Option<(usize, f64)> {
-        let lp = self.lp;
+    fn leaving(&self, lp: &Lp, bland: bool) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64, f64)> = None;
         for k in 0..lp.m {
             let j = self.head[k];
@@ -366,10 +418,8 @@ impl<'a> Simplex<'a> {
     }
 
     /// Runs the dual simplex from a dual feasible basis.
-    fn run(&mut self, max_iter: u32) -> Outcome {
-        let lp = self.lp;
+    fn run(&mut self, lp: &Lp, max_iter: u32) -> Outcome {
         let total = lp.n + lp.m;
-        let mut since_factor = 0u32;
         let mut degenerate = 0u32;
         let mut cleanups = 0;
         let mut rho = vec![0.0; lp.m];
@@ -380,15 +430,17 @@ impl<'a> Simplex<'a> {
                 return Outcome::Failed;
             }
             let bland = degenerate >= STALL;
-            let Some((r, delta)) = self.leaving(bland) else {
+            let Some((r, delta)) = self.leaving(lp, bland) else {
                 // optimal to the tolerances: check once more from a fresh factorization
-                if !self.factor() {
-                    return Outcome::Failed;
+                if self.since_factor > 0 {
+                    if !self.factor(lp) {
+                        return Outcome::Failed;
+                    }
+                    self.compute_primal(lp);
+                    self.compute_dual(lp);
+                    self.since_factor = 0;
                 }
-                self.compute_primal();
-                self.compute_dual();
-                since_factor = 0;
-                if self.leaving(false).is_some() {
+                if self.leaving(lp, false).is_some() {
                     continue;
                 }
                 let mut flipped = false;
@@ -415,7 +467,7 @@ impl<'a> Simplex<'a> {
                 if cleanups > 5 {
                     return Outcome::Failed;
                 }
-                self.compute_primal();
+                self.compute_primal(lp);
                 continue;
             };
             let p = self.head[r];
@@ -450,7 +502,7 @@ impl<'a> Simplex<'a> {
                 cand.push((t, j));
             }
             if cand.is_empty() {
-                return self.infeasible();
+                return self.infeasible(lp);
             }
             cand.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             // long step: pass breakpoints while the dual objective still rises
@@ -498,7 +550,11 @@ impl<'a> Simplex<'a> {
             let flips: Vec<usize> = if bland {
                 Vec::new()
             } else {
-                cand[..first].iter().map(|c| c.1).filter(|&j| j != q).collect()
+                cand[..first]
+                    .iter()
+                    .map(|c| c.1)
+                    .filter(|&j| j != q)
+                    .collect()
             };
             if !flips.is_empty() {
                 work.iter_mut().for_each(|w| *w = 0.0);
@@ -525,12 +581,12 @@ impl<'a> Simplex<'a> {
             let arq = col[r];
             if (arq - alpha_row[q]).abs() > 1e-7 * (1.0 + arq.abs()) || arq == 0.0 {
                 // the inverse has drifted: recompute and retry
-                if since_factor == 0 || !self.factor() {
+                if self.since_factor == 0 || !self.factor(lp) {
                     return Outcome::Failed;
                 }
-                self.compute_primal();
-                self.compute_dual();
-                since_factor = 0;
+                self.compute_primal(lp);
+                self.compute_dual(lp);
+                self.since_factor = 0;
                 continue;
             }
             // primal step: x_p onto the bound it violated
@@ -573,21 +629,20 @@ impl<'a> Simplex<'a> {
                 }
             }
             self.iterations += 1;
-            since_factor += 1;
-            if since_factor >= REFACTOR {
-                if !self.factor() {
+            self.since_factor += 1;
+            if self.since_factor >= REFACTOR {
+                if !self.factor(lp) {
                     return Outcome::Failed;
                 }
-                self.compute_primal();
-                self.compute_dual();
-                since_factor = 0;
+                self.compute_primal(lp);
+                self.compute_dual(lp);
+                self.since_factor = 0;
             }
         }
     }
 
     /// Infeasible, if the proof uses only true bounds.
-    fn infeasible(&self) -> Outcome {
-        let lp = self.lp;
+    fn infeasible(&self, lp: &Lp) -> Outcome {
         let leans = (0..lp.n + lp.m).any(|j| match self.status[j] {
             Status::Lower => lp.art_lo[j],
             Status::Upper => lp.art_up[j],
@@ -601,8 +656,7 @@ impl<'a> Simplex<'a> {
     }
 
     /// Whether the solution sits on an artificial bound (then it is not the LP's).
-    fn on_artificial(&self) -> bool {
-        let lp = self.lp;
+    fn on_artificial(&self, lp: &Lp) -> bool {
         (0..lp.n + lp.m).any(|j| {
             (lp.art_lo[j] && self.x[j] <= lp.lo[j] + self.tol_p)
                 || (lp.art_up[j] && self.x[j] >= lp.up[j] - self.tol_p)
@@ -611,8 +665,7 @@ impl<'a> Simplex<'a> {
 
     /// Some nonbasic column could move without changing the objective: the primal optimum
     /// may not be unique.
-    fn dual_degenerate(&self) -> bool {
-        let lp = self.lp;
+    fn dual_degenerate(&self, lp: &Lp) -> bool {
         (0..lp.n + lp.m).any(|j| {
             self.status[j] != Status::Basic
                 && lp.lo[j] != lp.up[j]
@@ -621,8 +674,7 @@ impl<'a> Simplex<'a> {
     }
 
     /// Some basic variable is at a bound: the multipliers may not be unique.
-    fn primal_degenerate(&self) -> bool {
-        let lp = self.lp;
+    fn primal_degenerate(&self, lp: &Lp) -> bool {
         self.head.iter().any(|&j| {
             self.x[j] <= lp.lo[j] + 1e3 * self.tol_p || self.x[j] >= lp.up[j] - 1e3 * self.tol_p
         })
@@ -708,13 +760,13 @@ pub fn linear(problem: &Problem, warm: Option<&Basis>) -> Option<Result<Solution
         .and_then(|w| w.steps.first())
         .map(|s| s.status.as_slice());
     let mut s = Simplex::start(&lp, hint);
-    let outcome = s.run(50 * (m + n) as u32 + 100);
+    let outcome = s.run(&lp, 50 * (m + n) as u32 + 100);
     match outcome {
         Outcome::Infeasible => return Some(Err(RecruitError::Infeasible)),
         Outcome::Failed => return None,
         Outcome::Optimal => {}
     }
-    if s.on_artificial() {
+    if s.on_artificial(&lp) {
         return None;
     }
     // back to z, with the multipliers in the convention of `Solution`
@@ -864,9 +916,10 @@ pub(super) fn minmax_step(
         }
     }
     // statuses of the structural columns z, beta carried over; per row its slack's
-    let mut prev_status: Option<Vec<Status>> = warm.map(|w| w.status.clone());
-    let mut prev_rows: Vec<(usize, i8)> = warm.map(|w| w.rows.clone()).unwrap_or_default();
-    let mut iterations = 0;
+    let prev_status: Option<Vec<Status>> = warm.map(|w| w.status.clone());
+    let prev_rows: Vec<(usize, i8)> = warm.map(|w| w.rows.clone()).unwrap_or_default();
+    // the previous round's optimum (with its column and row counts)
+    let mut carried: Option<(Simplex, usize, usize)> = None;
     for _round in 0..cands.len() + 2 {
         let k = rows.len();
         let (n, mm) = (na + 1 + k, m + k);
@@ -907,37 +960,43 @@ pub(super) fn minmax_step(
         }
         // the starting statuses: z and beta from before; a row kept keeps its slack's and
         // logical's status, a new row starts with its slack basic
-        let hint = prev_status.as_ref().map(|ps| {
-            let pk = prev_rows.len();
-            let mut h = vec![Status::Lower; n + mm];
-            if ps.len() == na + 1 + pk + m + pk {
-                h[..na + 1].copy_from_slice(&ps[..na + 1]);
-                for r in 0..m {
-                    h[n + r] = ps[na + 1 + pk + r];
-                }
-            } else if ps.len() >= na + 1 {
-                h[..na + 1].copy_from_slice(&ps[..na + 1]);
-                for r in 0..m {
-                    h[n + r] = Status::Basic;
-                }
-            }
-            for (kk, row) in rows.iter().enumerate() {
-                match prev_rows.iter().position(|p| p == row) {
-                    Some(pp) if ps.len() == na + 1 + pk + m + pk => {
-                        h[na + 1 + kk] = ps[na + 1 + pp];
-                        h[n + m + kk] = ps[na + 1 + pk + m + pp];
+        let hint = prev_status
+            .as_ref()
+            .filter(|_| carried.is_none())
+            .map(|ps| {
+                let pk = prev_rows.len();
+                let mut h = vec![Status::Lower; n + mm];
+                if ps.len() == na + 1 + pk + m + pk {
+                    h[..na + 1].copy_from_slice(&ps[..na + 1]);
+                    for r in 0..m {
+                        h[n + r] = ps[na + 1 + pk + r];
                     }
-                    _ => {
-                        h[na + 1 + kk] = Status::Basic;
-                        h[n + m + kk] = Status::Lower;
+                } else if ps.len() >= na + 1 {
+                    h[..na + 1].copy_from_slice(&ps[..na + 1]);
+                    for r in 0..m {
+                        h[n + r] = Status::Basic;
                     }
                 }
-            }
-            h
-        });
-        let mut s = Simplex::start(&lp, hint.as_deref());
-        let outcome = s.run(50 * (mm + n) as u32 + 100);
-        iterations += s.iterations;
+                for (kk, row) in rows.iter().enumerate() {
+                    match prev_rows.iter().position(|p| p == row) {
+                        Some(pp) if ps.len() == na + 1 + pk + m + pk => {
+                            h[na + 1 + kk] = ps[na + 1 + pp];
+                            h[n + m + kk] = ps[na + 1 + pk + m + pp];
+                        }
+                        _ => {
+                            h[na + 1 + kk] = Status::Basic;
+                            h[n + m + kk] = Status::Lower;
+                        }
+                    }
+                }
+                h
+            });
+        let mut s = match carried.take() {
+            Some((old, old_n, old_m)) => Simplex::extend(&lp, old, old_n, old_m),
+            None => Simplex::start(&lp, hint.as_deref()),
+        };
+        let outcome = s.run(&lp, 50 * (mm + n) as u32 + 100);
+        let iterations = s.iterations;
         match outcome {
             Outcome::Infeasible => return Some(Err(RecruitError::Infeasible)),
             Outcome::Failed => return None,
@@ -957,13 +1016,12 @@ pub(super) fn minmax_step(
                 f64::from(sg) * (problem.alpha[i] * z[i] - problem.beta[i]) - beta > tol
             })
             .collect();
-        prev_status = Some(s.status.clone());
-        prev_rows = rows.clone();
         if !violated.is_empty() {
             rows.extend(violated);
+            carried = Some((s, n, mm));
             continue;
         }
-        if s.on_artificial() {
+        if s.on_artificial(&lp) {
             return None;
         }
         // the optimum of the full step LP
@@ -1003,7 +1061,7 @@ pub(super) fn minmax_step(
         let keep: Vec<usize> = (0..rows.len())
             .filter(|&kk| {
                 let slack = na + 1 + kk;
-                s.status[slack] != Status::Basic || s.x[slack] <= 0.05 * beta.abs().max(1e-3)
+                s.status[slack] != Status::Basic || s.x[slack] <= KEEP * beta.abs().max(1e-3)
             })
             .collect();
         let pk = rows.len();
@@ -1020,8 +1078,8 @@ pub(super) fn minmax_step(
             sol,
             beta,
             at_max,
-            unique_primal: !s.dual_degenerate(),
-            unique_dual: !s.primal_degenerate(),
+            unique_primal: !s.dual_degenerate(&lp),
+            unique_dual: !s.primal_degenerate(&lp),
         }));
     }
     None
