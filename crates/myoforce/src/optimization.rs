@@ -12,7 +12,9 @@ use crate::loads::LoadTable;
 use crate::model::Model;
 use crate::muscles;
 use crate::reactions::{self, JointLoad};
-use crate::recruit::{self, Criterion, Problem, RecruitError, RecruitSettings, Solution};
+use crate::recruit::{
+    self, Criterion, Path, Problem, RecruitError, RecruitSettings, RecruitWorkspace, Solution,
+};
 use crate::reduce;
 use crate::workspace::Workspace;
 use std::time::Instant;
@@ -107,7 +109,12 @@ pub struct FrameReport {
     pub objective: f64,
     /// condition number of the scaled reduced matrix C_red N
     pub condition: f64,
+    /// time of the whole frame (kinematics to the accuracy check), microseconds
     pub solve_us: f64,
+    /// time of the recruitment alone (problem, solution, polish), microseconds
+    pub recruit_us: f64,
+    /// the path that solved the recruitment
+    pub path: Option<Path>,
     pub solver_iterations: u32,
     /// the solver reached its tolerances only approximately
     pub almost_solved: bool,
@@ -124,7 +131,8 @@ pub struct RecruitmentResults {
     pub activations: Vec<f64>,
     /// `joint_loads[frame * n_joints + joint]`: joint contact loads with the muscles
     pub joint_loads: Vec<JointLoad>,
-    /// multipliers (normalized criterion) of the reduced equalities, per frame
+    /// the recruitment's solution in the scaled variables with its multipliers (normalized
+    /// criterion) of the reduced equalities, per frame (empty where unsolved)
     pub multipliers: Vec<Solution>,
     /// `generalized_forces[frame * n_coordinates + c]`: inverse dynamics (2.4.3), N or N m
     pub generalized_forces: Vec<f64>,
@@ -175,8 +183,19 @@ pub fn run_with_cuts(
     let n_dof = ws.dropped_rows.len();
     let mut problem = Problem::new(n_dof, model.muscles.len(), na);
     let mut shift_now = vec![0.0; model.muscles.len()];
-    let mut forces = vec![0.0; na];
-    let mut previous: Option<Solution> = None;
+    let mut buffers = FrameBuffers::new(ws, na, n_dof);
+    // every frame's solution has its buffers before the loop; the frame's solution is
+    // swapped into place, the previous frame's is the warm start
+    let sized = || Solution {
+        z: Vec::with_capacity(na),
+        y: Vec::with_capacity(n_dof),
+        lower_multiplier: Vec::with_capacity(na),
+        upper_multiplier: Vec::with_capacity(na),
+        ..Default::default()
+    };
+    out.multipliers.extend((0..nf).map(|_| sized()));
+    let mut current = sized();
+    let mut previous_solved = false;
     for f in 0..nf {
         let t = drivers.times[f];
         drivers.frame(f, &mut ws.q, &mut ws.qd, &mut ws.qdd);
@@ -194,8 +213,15 @@ pub fn run_with_cuts(
             objective: f64::NAN,
             condition: f64::NAN,
             solve_us: 0.0,
+            recruit_us: 0.0,
+            path: None,
             solver_iterations: 0,
             almost_solved: false,
+        };
+        let previous = if previous_solved {
+            Some(&out.multipliers[f - 1])
+        } else {
+            None
         };
         let outcome = frame(
             model,
@@ -206,28 +232,37 @@ pub fn run_with_cuts(
             &mut problem,
             &mut report,
             &mut out.generalized_forces[f * nc..(f + 1) * nc],
-            previous.as_ref(),
+            previous,
+            &mut buffers,
+            &mut current,
         );
         match outcome {
-            Ok(sol) => {
-                problem.forces(&sol.z, &mut forces);
-                reduce::reactions(ws, &forces);
+            Ok(path) => {
+                let forces = &mut buffers.forces;
+                problem.forces(&current.z, forces.as_mut_slice());
+                reduce::reactions(ws, forces.as_slice());
                 for k in 0..nj {
                     out.joint_loads[f * nj + k] = reactions::joint_load(model, ws, k);
                 }
                 for (k, cut) in cuts.iter().enumerate() {
                     let (fc, mc) =
-                        reactions::internal_load(model, ws, loads.frame(f), &forces, cut);
+                        reactions::internal_load(model, ws, loads.frame(f), forces.as_slice(), cut);
                     out.internal_loads[f * cuts.len() + k] = [fc.x, fc.y, fc.z, mc.x, mc.y, mc.z];
                 }
-                let (ef, em) = accuracy(model, ws, &forces, &out.joint_loads[f * nj..(f + 1) * nj]);
+                let (ef, em) = accuracy(
+                    model,
+                    ws,
+                    &mut buffers,
+                    &out.joint_loads[f * nj..(f + 1) * nj],
+                );
                 report.eps_f = ef;
                 report.eps_m = em;
                 let mut active = 0;
                 let mut amax = 0.0f64;
                 for a in 0..na {
-                    let act = activation(model, a, forces[a]);
-                    out.forces[f * na + a] = forces[a];
+                    let force = buffers.forces[a];
+                    let act = activation(model, a, force);
+                    out.forces[f * na + a] = force;
                     out.activations[f * na + a] = act;
                     if a < model.muscles.len() {
                         if act > ACTIVE_THRESHOLD {
@@ -238,23 +273,49 @@ pub fn run_with_cuts(
                 }
                 report.active_muscles = active;
                 report.max_activation = amax;
-                report.objective = sol.objective;
-                report.solver_iterations = sol.iterations;
-                report.almost_solved = sol.almost;
-                previous = Some(sol.clone());
-                out.multipliers.push(sol);
+                report.objective = current.objective;
+                report.solver_iterations = current.iterations;
+                report.almost_solved = current.almost;
+                report.path = Some(path);
+                std::mem::swap(&mut out.multipliers[f], &mut current);
+                previous_solved = true;
             }
             Err((status, reason)) => {
-                previous = None;
+                previous_solved = false;
                 report.status = status;
                 report.reason = Some(reason);
-                out.multipliers.push(Solution::default());
             }
         }
         report.solve_us = start.elapsed().as_secs_f64() * 1e6;
         out.frames.push(report);
     }
     out
+}
+
+/// Buffers of the frame loop besides the workspace and the recruitment's.
+struct FrameBuffers {
+    recruit: RecruitWorkspace,
+    /// actuator forces (N or N m)
+    forces: nalgebra::DVector<f64>,
+    /// the reactions of the reduced solution while the accuracy check solves again
+    reduced: nalgebra::DVector<f64>,
+    /// the Gram matrix C_red N (C_red N)^T and the eigenvalue scratch of [`condition`]
+    gram: Vec<f64>,
+    diag: Vec<f64>,
+    off: Vec<f64>,
+}
+
+impl FrameBuffers {
+    fn new(ws: &Workspace, na: usize, n_dof: usize) -> Self {
+        FrameBuffers {
+            recruit: RecruitWorkspace::default(),
+            forces: nalgebra::DVector::zeros(na),
+            reduced: ws.lambda.clone(),
+            gram: vec![0.0; n_dof * n_dof],
+            diag: vec![0.0; n_dof],
+            off: vec![0.0; n_dof],
+        }
+    }
 }
 
 /// Activation of actuator `a`: f / f_max for a muscle, tau / optimal force for a reserve.
@@ -278,7 +339,9 @@ fn frame(
     report: &mut FrameReport,
     generalized_forces: &mut [f64],
     previous: Option<&Solution>,
-) -> Result<Solution, (Status, String)> {
+    buffers: &mut FrameBuffers,
+    solution: &mut Solution,
+) -> Result<Path, (Status, String)> {
     kinematics::analyse(model, ws).map_err(|e| (Status::Singular, e.to_string()))?;
     equilibrium::right_hand_side(model, loads, ws);
     reactions::resultant(ws);
@@ -287,13 +350,25 @@ fn frame(
     }
     muscles::columns(model, ws);
     reduce::reduce(model, ws).map_err(|e| (Status::Singular, e.to_string()))?;
+    let start = Instant::now();
     recruit::build_problem(model, ws, settings, shift, problem)
         .map_err(|e| (Status::Failed, e.to_string()))?;
-    report.condition = condition(problem);
-    match recruit::solve_from(&settings.criterion, problem, previous) {
-        Ok(mut sol) => {
-            recruit::polish(problem, &mut sol);
-            Ok(sol)
+    report.condition = condition(problem, buffers);
+    let solved = recruit::solve_into(
+        &settings.criterion,
+        problem,
+        previous,
+        &mut buffers.recruit,
+        solution,
+    );
+    match solved {
+        Ok(path) => {
+            // the dual Newton path ends at the rounding of A z = b already
+            if path != Path::DualNewton {
+                recruit::polish_in(problem, solution, &mut buffers.recruit);
+            }
+            report.recruit_us = start.elapsed().as_secs_f64() * 1e6;
+            Ok(path)
         }
         Err(RecruitError::Infeasible) => {
             report.unbalanced = diagnose(model, ws, problem);
@@ -332,32 +407,164 @@ fn unit(model: &Model, c: usize) -> &'static str {
     }
 }
 
-/// Condition number of C_red N (ratio of extreme singular values).
-fn condition(problem: &Problem) -> f64 {
-    if problem.n_dof() == 0 {
+/// Condition number of C_red N, the ratio of its extreme singular values, as the square
+/// root of that of the extreme eigenvalues of its n_DOF x n_DOF Gram matrix (C_red N)
+/// (C_red N)^T (Householder tridiagonalization, then implicit QL). The Gram matrix's
+/// rounding (n_DOF times the machine epsilon of its largest eigenvalue) hides singular
+/// values below about 1e-7 of the largest: a matrix that ill-conditioned (or singular)
+/// reads as infinite.
+fn condition(problem: &Problem, buffers: &mut FrameBuffers) -> f64 {
+    let m = problem.n_dof();
+    if m == 0 {
         return 1.0;
     }
-    let s = problem.a.singular_values();
-    let max = s.iter().fold(0.0f64, |m, v| m.max(*v));
-    let min = s.iter().fold(f64::INFINITY, |m, v| m.min(*v));
-    if min > 0.0 {
-        max / min
+    let g = &mut buffers.gram;
+    g.clear();
+    g.resize(m * m, 0.0);
+    let a = problem.a.as_slice();
+    for col in a.chunks_exact(m) {
+        for j in 0..m {
+            let cj = col[j];
+            for (gk, ck) in g[j * m + j..(j + 1) * m].iter_mut().zip(&col[j..]) {
+                *gk += cj * ck;
+            }
+        }
+    }
+    // the lower triangle holds the Gram matrix; mirror it
+    for j in 0..m {
+        for k in j + 1..m {
+            g[k * m + j] = g[j * m + k];
+        }
+    }
+    let (d, e) = (&mut buffers.diag, &mut buffers.off);
+    d.resize(m, 0.0);
+    e.resize(m, 0.0);
+    if !symmetric_eigenvalues(g, m, d, e) {
+        return f64::NAN;
+    }
+    let max = d.iter().fold(0.0f64, |s, v| s.max(*v));
+    let min = d.iter().fold(f64::INFINITY, |s, v| s.min(*v));
+    if max > 0.0 && min > (m as f64) * f64::EPSILON * max {
+        (max / min).sqrt()
     } else {
         f64::INFINITY
     }
 }
 
+/// Eigenvalues of the symmetric `m` x `m` matrix `g` (column-major, overwritten) into `d`,
+/// with `e` as scratch: Householder reduction to tridiagonal form, then the implicit QL
+/// method with Wilkinson shifts. False if QL does not converge.
+fn symmetric_eigenvalues(g: &mut [f64], m: usize, d: &mut [f64], e: &mut [f64]) -> bool {
+    // reduction: for column k, a reflection of rows/columns k+1.. zeroes g[k+2.., k]
+    for k in 0..m.saturating_sub(2) {
+        let norm = (k + 1..m)
+            .map(|i| g[k * m + i] * g[k * m + i])
+            .sum::<f64>()
+            .sqrt();
+        let x0 = g[k * m + k + 1];
+        let alpha = if x0 >= 0.0 { -norm } else { norm };
+        d[k] = g[k * m + k];
+        e[k] = alpha;
+        if norm == 0.0 {
+            e[k] = 0.0;
+            continue;
+        }
+        // v = x - alpha e1 (stored in column k, rows k+1..), H = I - 2 v v^T / v^T v
+        g[k * m + k + 1] = x0 - alpha;
+        let vv: f64 = (k + 1..m).map(|i| g[k * m + i] * g[k * m + i]).sum();
+        let beta = 2.0 / vv;
+        // p = beta S v (into e's tail is not free: use d's tail as scratch)
+        for i in k + 1..m {
+            let mut s = 0.0;
+            for j in k + 1..m {
+                s += g[j * m + i] * g[k * m + j];
+            }
+            d[i] = beta * s;
+        }
+        let kk: f64 = 0.5 * beta * (k + 1..m).map(|i| g[k * m + i] * d[i]).sum::<f64>();
+        // q = p - kk v;  S <- S - v q^T - q v^T
+        for i in k + 1..m {
+            d[i] -= kk * g[k * m + i];
+        }
+        for j in k + 1..m {
+            let (vj, qj) = (g[k * m + j], d[j]);
+            for i in k + 1..m {
+                g[j * m + i] -= g[k * m + i] * qj + d[i] * vj;
+            }
+        }
+    }
+    if m >= 2 {
+        d[m - 2] = g[(m - 2) * m + m - 2];
+        e[m - 2] = g[(m - 2) * m + m - 1];
+    }
+    d[m - 1] = g[(m - 1) * m + m - 1];
+    e[m - 1] = 0.0;
+    // implicit QL: e[i] couples d[i] and d[i + 1]
+    for l in 0..m {
+        let mut iterations = 0;
+        loop {
+            let mut mm = l;
+            while mm + 1 < m {
+                let dd = d[mm].abs() + d[mm + 1].abs();
+                if e[mm].abs() <= f64::EPSILON * dd {
+                    break;
+                }
+                mm += 1;
+            }
+            if mm == l {
+                break;
+            }
+            iterations += 1;
+            if iterations > 60 {
+                return false;
+            }
+            let mut g0 = (d[l + 1] - d[l]) / (2.0 * e[l]);
+            let mut r = g0.hypot(1.0);
+            g0 = d[mm] - d[l] + e[l] / (g0 + r.copysign(g0));
+            let (mut s, mut c, mut p) = (1.0, 1.0, 0.0);
+            let mut deflated = false;
+            for i in (l..mm).rev() {
+                let f = s * e[i];
+                let b = c * e[i];
+                r = f.hypot(g0);
+                e[i + 1] = r;
+                if r == 0.0 {
+                    d[i + 1] -= p;
+                    e[mm] = 0.0;
+                    deflated = true;
+                    break;
+                }
+                s = f / r;
+                c = g0 / r;
+                let gg = d[i + 1] - p;
+                r = (d[i] - gg) * s + 2.0 * c * b;
+                p = s * r;
+                d[i + 1] = gg + p;
+                g0 = c * r - b;
+            }
+            if deflated {
+                continue;
+            }
+            d[l] -= p;
+            e[l] = g0;
+            e[mm] = 0.0;
+        }
+    }
+    true
+}
+
 /// The accuracy check (Eqn 2.39-2.40): solve the square system [Phi_r Phi_pi']^T lambda =
 /// d - C_act f again, and compare its joint loads with those of the reduced solution.
-fn accuracy(model: &Model, ws: &mut Workspace, forces: &[f64], loads: &[JointLoad]) -> (f64, f64) {
-    let reduced = ws.lambda.clone_owned();
+fn accuracy(
+    model: &Model,
+    ws: &mut Workspace,
+    buffers: &mut FrameBuffers,
+    loads: &[JointLoad],
+) -> (f64, f64) {
+    buffers.reduced.copy_from(&ws.lambda);
     ws.lambda.copy_from(&ws.d);
-    ws.lambda.gemv(
-        -1.0,
-        &ws.actuator_columns,
-        &nalgebra::DVector::from_column_slice(forces),
-        1.0,
-    );
+    ws.lambda
+        .gemv(-1.0, &ws.actuator_columns, &buffers.forces, 1.0);
     dense::lu_solve_transpose(&ws.lu, &ws.lu_pivots, &mut ws.lambda);
     let (mut ef, mut em) = (0.0, 0.0);
     for (k, l) in loads.iter().enumerate() {
@@ -365,7 +572,7 @@ fn accuracy(model: &Model, ws: &mut Workspace, forces: &[f64], loads: &[JointLoa
         ef += (l.force_in_ground - new.force_in_ground).norm_squared();
         em += (l.moment_in_ground - new.moment_in_ground).norm_squared();
     }
-    ws.lambda.copy_from(&reduced);
+    ws.lambda.copy_from(&buffers.reduced);
     (ef.sqrt(), em.sqrt())
 }
 

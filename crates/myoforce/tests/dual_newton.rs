@@ -138,7 +138,25 @@ fn check(c: &Case, exps: &[f64], compare: bool) -> Result<f64, TestCaseError> {
             prop_assert!(kkt(&crit, &p, &warm) <= 1e-8);
             for i in 0..p.n_actuators() {
                 let d = (cold.z[i] - warm.z[i]).abs() / (p.upper[i] - p.lower[i]);
-                prop_assert!(d <= 1e-9, "warm and cold differ by {d:e}");
+                // beyond 1e-9 only as far as z_i's rounding in the dual allows: z_i follows
+                // from c_i = a_i^T y, whose rounding (eps sum |a_ji y_j|) moves the
+                // argument by x / ((p - 1) c) per unit of c; for large p and a small
+                // argument c_i is tiny beside its terms
+                let size: f64 = (0..p.n_dof())
+                    .map(|j| (p.a[(j, i)] * cold.y[j]).abs())
+                    .sum();
+                let ci: f64 = (0..p.n_dof()).map(|j| p.a[(j, i)] * cold.y[j]).sum();
+                let x = p.alpha[i] * cold.z[i] - p.beta[i];
+                let rounding = if ci != 0.0 {
+                    (x / ci).abs() * size * f64::EPSILON / (e - 1.0) / p.alpha[i]
+                } else {
+                    0.0
+                };
+                let allowed = 1e-9 + 4.0 * rounding / (p.upper[i] - p.lower[i]);
+                prop_assert!(
+                    d <= allowed,
+                    "warm and cold differ by {d:e} (allowed {allowed:e}), p = {e}, actuator {i}"
+                );
             }
             // solve_from takes the dual path and returns the same point
             let from = recruit::solve_from(&crit, &p, Some(&warm))

@@ -1,98 +1,752 @@
-//! A dedicated path for the polynomial criterion with p > 1 (strictly convex and separable):
-//! Newton's method on the dual.
+//! A dedicated path for the smooth separable criteria: the polynomial criterion with p > 1
+//! (Eqn 2.21) and soft saturation (Eqn 2.22), by Newton's method on the dual.
 //!
-//! For multipliers y of A z = b, with c = A^T y, every z_i minimizes
-//! |alpha_i z_i - beta_i|^p + c_i z_i over [lower_i, upper_i] in closed form: the stationary
-//! argument x_i = -sign(c_i) (|c_i| / (p alpha_i))^(1/(p-1)), z_i = (x_i + beta_i) / alpha_i,
+//! For multipliers y of A z = b, with c = A^T y, every z_i minimizes g_i(alpha_i z_i - beta_i)
+//! + c_i z_i over [lower_i, upper_i] in closed form: the stationary argument solves
+//! g_i'(x_i) = -c_i / alpha_i (`|x|^p`: x = sign(s) (|s|/p)^(1/(p-1)); soft saturation:
+//! |x| = (q / (1 + q))^(1/p) with q = |s|^(p/(p-1))), then z_i = (x_i + beta_i) / alpha_i is
 //! clipped to the bounds. The dual function phi(y) = min_z L(z, y) is concave and
-//! differentiable with gradient A z(y) - b, and its Hessian is -A_F W A_F^T over the
-//! variables F strictly inside their bounds, W_i = 1 / (alpha_i^2 g''(x_i)). Newton steps on
-//! the n_dof x n_dof system (Cholesky) with a backtracking line search on phi, from the
-//! previous frame's y. A result is returned only as a verified KKT point (to 1e-8, like
-//! [`super::conic::warm`]), which for this convex criterion is the global optimum.
+//! differentiable with gradient r(y) = A z(y) - b; its (generalized) Hessian is
+//! -A_F W A_F^T over the variables F strictly inside their bounds, W_i = 1 / (alpha_i^2
+//! g_i''(x_i)).
+//!
+//! The iteration (a semismooth Newton method):
+//! - start: one Newton step on the equations linearized at the previous frame's solution
+//!   with its active set (which actuators sit at which bound). That solution (z and its
+//!   active set) belongs to the actuators and carries over from frame to frame, whereas the
+//!   previous y does not: the rows of A are a basis of the reduced equations that turns with
+//!   the kinematics, and with weak reserves (tiny optimal forces) the multipliers of the rows
+//!   they alone balance are a thousand times those of the others, so that the slightest turn
+//!   of the basis ruins a warm start from y. For p = 2 the step is exact when the active set
+//!   has not changed. Without a previous solution every variable starts free.
+//! - Newton steps d = H^-1 r with H = A_F W A_F^T + delta A_C W A_C^T (the clipped variables C
+//!   weighted by delta, small once the active set is right, larger while the free set does
+//!   not span the equations), factored by Cholesky;
+//! - a line search on the derivative phi'(t) = d^T r(y + t d), which is monotone (phi is
+//!   concave) and costs O(n_actuators) per trial from A^T d: the full step when phi still
+//!   rises at t = 1, otherwise the zero of phi' in (0, 1) by the Illinois method. The value
+//!   of phi itself is not compared: with weak reserves it is dominated by their large
+//!   constant terms and its rounding hides the increase near the optimum.
+//!
+//! A result is returned only as a verified KKT point (relative stationarity plus the
+//! residual of A z = b relative to max(1, |b|), at most 1e-8, like
+//! [`super::conic::warm`]), which for these convex criteria is the global optimum; otherwise
+//! the caller falls back to the primal paths.
+//!
+//! [`solve_in`] works in a [`DualWorkspace`] and writes into a caller's [`Solution`]: after the
+//! first frame it allocates nothing.
 
-use super::{Problem, Solution};
+use super::{Criterion, Problem, Solution};
 
 /// Newton iterations before giving up
-const MAX_ITERATIONS: usize = 50;
-/// |A z - b| (max norm) relative to max(1, |b|) at which the iteration stops
-const TOLERANCE: f64 = 1e-12;
+const MAX_ITERATIONS: usize = 60;
+/// |A z - b| (max norm) relative to max(1, |b|) at which the iteration stops; also the
+/// residual below which [`super::polish`] leaves a solution as it is
+pub(crate) const TOLERANCE: f64 = 1e-12;
 /// relative residual below which a stalled iteration goes to the KKT check
 const STALL: f64 = 1e-9;
+/// iterations without a smaller residual after which a small one counts as stalled
+const STALL_ITERATIONS: usize = 4;
 /// smallest criterion argument |x| whose curvature enters the Newton matrix (the curvature
-/// vanishes at x = 0 for p > 2 and is infinite for p < 2)
+/// of |x|^p vanishes at x = 0 for p > 2 and is infinite for p < 2)
 const MIN_ARGUMENT: f64 = 1e-4;
 /// range of the weight of the clipped variables in the Newton matrix
 const DELTA_MIN: f64 = 1e-8;
 const DELTA_MAX: f64 = 1.0;
-/// halvings of the step before the weight of the clipped variables is raised
-const LINE_SEARCH_STEPS: usize = 12;
+/// trial steps of the line search
+const LINE_SEARCH_STEPS: usize = 40;
+/// the full step is taken while phi'(1) >= -FULL_STEP phi'(0) (phi then rises to within a
+/// fraction of FULL_STEP of its maximum along d)
+const FULL_STEP: f64 = 1e-2;
+/// the line search stops at |phi'(t)| <= EXACT phi'(0)
+const EXACT: f64 = 0.1;
+/// residuals up to NEAR times the tolerance are compared with their rounding
+const NEAR: f64 = 1e4;
+/// relative KKT residual a solution must reach
+pub(crate) const KKT_TOLERANCE: f64 = 1e-8;
+
+/// The term g of one actuator in the criterion (normalized, Eqn 2.21-2.22).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Term {
+    /// |x|^p; `inv` = 1 / (p - 1)
+    Power { p: f64, inv: f64 },
+    /// -(1 - |x|^p)^(1/p) on |x| < 1; `inv` = p / (p - 1)
+    Soft { p: f64, inv: f64 },
+}
+
+impl Term {
+    fn power(p: f64) -> Term {
+        Term::Power {
+            p,
+            inv: 1.0 / (p - 1.0),
+        }
+    }
+
+    fn soft(p: f64) -> Term {
+        Term::Soft {
+            p,
+            inv: p / (p - 1.0),
+        }
+    }
+
+    /// The argument x with g'(x) = s.
+    #[inline]
+    fn argument(self, s: f64) -> f64 {
+        match self {
+            Term::Power { p, .. } if p == 2.0 => 0.5 * s,
+            Term::Power { p, inv } => s.signum() * (s.abs() / p).powf(inv),
+            // |x| = sqrt(q / (1 + q)) written so that it neither overflows nor divides 0 by 0
+            Term::Soft { p, .. } if p == 2.0 => s.signum() / (1.0 + 1.0 / (s * s)).sqrt(),
+            Term::Soft { p, inv } => {
+                let q = s.abs().powf(inv);
+                s.signum() * (1.0 / (1.0 + 1.0 / q)).powf(1.0 / p)
+            }
+        }
+    }
+
+    /// g(x).
+    fn value(self, x: f64) -> f64 {
+        match self {
+            Term::Power { p, .. } if p == 2.0 => x * x,
+            Term::Power { p, .. } => x.abs().powf(p),
+            Term::Soft { p, .. } => -(1.0 - x.abs().powf(p)).max(0.0).powf(1.0 / p),
+        }
+    }
+
+    /// g'(x) (as [`super::gradient`] without the factor alpha).
+    #[inline]
+    fn slope(self, x: f64) -> f64 {
+        let (ax, s) = (x.abs(), x.signum());
+        match self {
+            Term::Power { p, .. } if p == 2.0 => 2.0 * x,
+            Term::Power { p, .. } => p * ax.powf(p - 1.0) * s,
+            Term::Soft { p, .. } => {
+                ax.powf(p - 1.0) * s * (1.0 - ax.powf(p)).max(1e-300).powf(1.0 / p - 1.0)
+            }
+        }
+    }
+
+    /// x / (s dx/ds) for the stationary argument of slope s: 1 / (p - 1) for |x|^p (also used
+    /// for soft saturation, where it bounds the sensitivity from above).
+    #[inline]
+    fn sensitivity(self) -> f64 {
+        match self {
+            Term::Power { inv, .. } => inv,
+            Term::Soft { p, .. } => 1.0 / (p - 1.0),
+        }
+    }
+
+    /// g''(x), with |x| kept in [MIN_ARGUMENT, 1) so that it is finite and positive.
+    #[inline]
+    fn curvature(self, x: f64) -> f64 {
+        match self {
+            Term::Power { p, .. } if p == 2.0 => 2.0,
+            Term::Power { p, .. } => p * (p - 1.0) * x.abs().max(MIN_ARGUMENT).powf(p - 2.0),
+            Term::Soft { p, .. } => {
+                let ax = x.abs().max(MIN_ARGUMENT);
+                let rest = (1.0 - ax.powf(p)).max(1e-12);
+                (p - 1.0) * ax.powf(p - 2.0) * rest.powf(1.0 / p - 2.0)
+            }
+        }
+    }
+}
+
+/// The criteria of this path: the term of the muscles and that of the reserves.
+fn terms(criterion: &Criterion) -> Option<(Term, Term)> {
+    match *criterion {
+        Criterion::Polynomial { p } if p > 1.0 && p.is_finite() => {
+            Some((Term::power(p), Term::power(p)))
+        }
+        // reserves enter soft saturation as |x|^p (see super::gradient)
+        Criterion::SoftSaturation { p } if p > 1.0 && p.is_finite() => {
+            Some((Term::soft(p), Term::power(p)))
+        }
+        _ => None,
+    }
+}
+
+/// Whether [`solve_in`] handles `criterion` (polynomial with p > 1, soft saturation with
+/// p > 1).
+pub fn handles(criterion: &Criterion) -> bool {
+    terms(criterion).is_some()
+}
+
+/// Reusable buffers of [`solve_in`], sized on first use.
+#[derive(Debug, Clone, Default)]
+pub struct DualWorkspace {
+    /// c = A^T y
+    c: Vec<f64>,
+    /// c before the step (the line search's origin)
+    c_start: Vec<f64>,
+    /// z(y)
+    z: Vec<f64>,
+    /// the unclipped stationary argument x_i
+    x: Vec<f64>,
+    /// -1: z_i at its lower bound, 1: at its upper bound, 0: free
+    state: Vec<i8>,
+    /// r = A z - b
+    r: Vec<f64>,
+    /// per row, a bound on the rounding of r: that of the products a_ji z_i plus that of
+    /// z_i from the rounding of c_i
+    r_rounding: Vec<f64>,
+    y: Vec<f64>,
+    best_y: Vec<f64>,
+    /// Newton direction and A^T d
+    d: Vec<f64>,
+    ad: Vec<f64>,
+    /// Newton matrices (column-major, lower triangles): free and clipped variables, and
+    /// the combination that is factored
+    h_free: Vec<f64>,
+    h_clip: Vec<f64>,
+    h: Vec<f64>,
+    rhs: Vec<f64>,
+    /// Newton weight of every variable, and (constant weights) the state each variable has
+    /// in `h_free` / `h_clip`
+    w: Vec<f64>,
+    assigned: Vec<i8>,
+    /// weighted columns as rows (see `gram`)
+    bt: Vec<f64>,
+    /// Newton iterations of the last call
+    pub iterations: usize,
+}
+
+impl DualWorkspace {
+    fn size(&mut self, m: usize, na: usize) {
+        for v in [
+            &mut self.c,
+            &mut self.c_start,
+            &mut self.z,
+            &mut self.x,
+            &mut self.ad,
+            &mut self.w,
+        ] {
+            v.resize(na, 0.0);
+        }
+        self.state.resize(na, 0);
+        self.assigned.resize(na, 0);
+        for v in [
+            &mut self.r,
+            &mut self.r_rounding,
+            &mut self.y,
+            &mut self.best_y,
+            &mut self.d,
+            &mut self.rhs,
+        ] {
+            v.resize(m, 0.0);
+        }
+        for v in [&mut self.h_free, &mut self.h_clip, &mut self.h] {
+            v.resize(m * m, 0.0);
+        }
+    }
+}
 
 fn amax(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |s, x| s.max(x.abs()))
 }
 
-/// Buffers and constants of one call.
+/// a . b with four partial sums (so that it vectorizes).
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    let mut acc = [0.0f64; 4];
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}
+
+/// H += w col col^T (lower triangle, column-major: H_kj at h[j * m + k], k >= j).
+#[inline]
+fn rank_one(h: &mut [f64], m: usize, w: f64, col: &[f64]) {
+    for j in 0..m {
+        let wj = w * col[j];
+        let hj = &mut h[j * m + j..(j + 1) * m];
+        for (h, a) in hj.iter_mut().zip(&col[j..]) {
+            *h += wj * a;
+        }
+    }
+}
+
+/// The Newton matrices from scratch: `h_free` = sum over state 0 of w_i a_i a_i^T, `h_clip`
+/// over the others (lower triangles). The weighted columns are copied into `bt` as rows
+/// (sqrt(w_i) a_ji for row j), so that every entry is one contiguous dot product.
+fn gram(
+    a: &[f64],
+    m: usize,
+    w: &[f64],
+    state: &[i8],
+    bt: &mut Vec<f64>,
+    h_free: &mut [f64],
+    h_clip: &mut [f64],
+) {
+    let n = w.len();
+    let nf = state.iter().filter(|s| **s == 0).count();
+    let nc = n - nf;
+    bt.resize(m * n, 0.0);
+    let (free, clip) = bt.split_at_mut(m * nf);
+    let (mut qf, mut qc) = (0, 0);
+    for (i, col) in a.chunks_exact(m).enumerate() {
+        let s = w[i].sqrt();
+        if state[i] == 0 {
+            for j in 0..m {
+                free[j * nf + qf] = s * col[j];
+            }
+            qf += 1;
+        } else {
+            for j in 0..m {
+                clip[j * nc + qc] = s * col[j];
+            }
+            qc += 1;
+        }
+    }
+    for (h, rows, len) in [(h_free, &*free, nf), (h_clip, &*clip, nc)] {
+        for j in 0..m {
+            let rj = &rows[j * len..(j + 1) * len];
+            for k in j..m {
+                h[j * m + k] = dot(rj, &rows[k * len..(k + 1) * len]);
+            }
+        }
+    }
+}
+
+/// One call's view of the problem.
 struct Dual<'a> {
-    problem: &'a Problem,
-    p: f64,
-    /// 1 / (p - 1)
-    inv_pm1: f64,
-    c: Vec<f64>,
-    z: Vec<f64>,
-    /// the unclipped stationary argument x_i
-    xu: Vec<f64>,
-    /// A z - b
-    r: Vec<f64>,
-    /// sum of the magnitudes of the terms of the last phi (its rounding scale)
-    magnitude: f64,
+    pr: &'a Problem,
+    muscle: Term,
+    reserve: Term,
+    /// every weight is constant (p = 2): the Newton matrices are updated by the variables
+    /// that change state only
+    constant: bool,
 }
 
 impl Dual<'_> {
-    /// z(y), the residual A z - b in `r` and the dual function phi(y).
-    fn evaluate(&mut self, y: &[f64]) -> f64 {
-        let pr = self.problem;
-        let m = pr.n_dof();
-        let a = pr.a.as_slice();
-        let mut phi = 0.0;
-        let mut magnitude = 0.0;
-        for (row, r) in self.r.iter_mut().enumerate() {
-            *r = -pr.b[row];
-            phi -= pr.b[row] * y[row];
-            magnitude += (pr.b[row] * y[row]).abs();
+    #[inline]
+    fn term(&self, i: usize) -> Term {
+        if i < self.pr.n_muscles {
+            self.muscle
+        } else {
+            self.reserve
         }
-        for i in 0..pr.n_actuators() {
-            let col = &a[i * m..(i + 1) * m];
-            let ci: f64 = col.iter().zip(y).map(|(aij, yj)| aij * yj).sum();
-            let (al, be) = (pr.alpha[i], pr.beta[i]);
-            let x = if self.p == 2.0 {
-                -ci / (2.0 * al)
-            } else {
-                -ci.signum() * (ci.abs() / (self.p * al)).powf(self.inv_pm1)
-            };
-            let zi = ((x + be) / al).clamp(pr.lower[i], pr.upper[i]);
-            let xi = al * zi - be;
-            let g = if self.p == 2.0 {
-                xi * xi
-            } else {
-                xi.abs().powf(self.p)
-            };
-            phi += g + ci * zi;
-            magnitude += g + (ci * zi).abs();
-            self.c[i] = ci;
-            self.z[i] = zi;
-            self.xu[i] = x;
-            for (r, aij) in self.r.iter_mut().zip(col) {
-                *r += aij * zi;
-            }
-        }
-        self.magnitude = magnitude;
-        phi
     }
 
-    fn free(&self, i: usize) -> bool {
-        let pr = self.problem;
-        self.z[i] > pr.lower[i] && self.z[i] < pr.upper[i]
+    /// The minimizer of actuator i's Lagrangian term for c_i: (unclipped argument, z, state).
+    #[inline]
+    fn response(&self, i: usize, ci: f64) -> (f64, f64, i8) {
+        let pr = self.pr;
+        let al = pr.alpha[i];
+        let x = self.term(i).argument(-ci / al);
+        let z = (x + pr.beta[i]) / al;
+        if z <= pr.lower[i] {
+            (x, pr.lower[i], -1)
+        } else if z >= pr.upper[i] {
+            (x, pr.upper[i], 1)
+        } else {
+            (x, z, 0)
+        }
+    }
+
+    /// Weight 1 / (alpha^2 g''(x)) of actuator i at argument x.
+    #[inline]
+    fn weight(&self, i: usize, x: f64) -> f64 {
+        let al = self.pr.alpha[i];
+        1.0 / (al * al * self.term(i).curvature(x))
+    }
+
+    /// c = A^T y, z(y) and r = A z - b into `ws`.
+    fn evaluate(&self, ws: &mut DualWorkspace) {
+        let pr = self.pr;
+        let m = pr.n_dof();
+        let a = pr.a.as_slice();
+        for (r, b) in ws.r.iter_mut().zip(pr.b.iter()) {
+            *r = -b;
+        }
+        for (i, col) in a.chunks_exact(m).enumerate() {
+            let ci = dot(col, &ws.y);
+            let (x, z, s) = self.response(i, ci);
+            ws.c[i] = ci;
+            ws.x[i] = x;
+            ws.z[i] = z;
+            ws.state[i] = s;
+            for (r, aij) in ws.r.iter_mut().zip(col) {
+                *r += aij * z;
+            }
+        }
+    }
+
+    /// A bound on the rounding of r = A z - b at the current y (the largest over the rows):
+    /// that of the products a_ji z_i plus that of z_i from the rounding of c_i = a_i^T y
+    /// (with weak reserves y is large and c_i the difference of large terms).
+    fn rounding(&self, ws: &mut DualWorkspace) -> f64 {
+        let pr = self.pr;
+        let m = pr.n_dof();
+        let a = pr.a.as_slice();
+        for (e, b) in ws.r_rounding.iter_mut().zip(pr.b.iter()) {
+            *e = b.abs();
+        }
+        for (i, col) in a.chunks_exact(m).enumerate() {
+            let (ci, z) = (ws.c[i], ws.z[i]);
+            // z_i's change from c_i's rounding: dx / x = dc / ((p - 1) c) for |x|^p
+            let dz = if ws.state[i] == 0 && ci != 0.0 {
+                let size: f64 = col.iter().zip(&ws.y).map(|(a, y)| (a * y).abs()).sum();
+                (ws.x[i] / ci).abs() * size * self.term(i).sensitivity() / pr.alpha[i]
+            } else {
+                0.0
+            };
+            let e = z.abs() + dz;
+            for (er, aij) in ws.r_rounding.iter_mut().zip(col) {
+                *er += aij.abs() * e;
+            }
+        }
+        f64::EPSILON * amax(&ws.r_rounding)
+    }
+
+    /// phi'(t) along d from `c_start` (O(n_actuators)): sum_i (A^T d)_i z_i - d^T b.
+    fn slope_at(&self, ws: &DualWorkspace, t: f64, db: f64) -> f64 {
+        let mut s = -db;
+        for i in 0..self.pr.n_actuators() {
+            let (_, z, _) = self.response(i, ws.c_start[i] + t * ws.ad[i]);
+            s += ws.ad[i] * z;
+        }
+        s
+    }
+
+    /// The Newton matrices at the current z(y): `h_free` over the free variables, `h_clip`
+    /// over the clipped ones at their unclipped argument. With constant weights only the
+    /// variables whose state changed since the last assembly are moved (rank-one updates),
+    /// unless many changed.
+    fn assemble(&self, ws: &mut DualWorkspace) {
+        let pr = self.pr;
+        let m = pr.n_dof();
+        let a = pr.a.as_slice();
+        if self.constant {
+            let changed = (0..pr.n_actuators())
+                .filter(|&i| (ws.state[i] == 0) != (ws.assigned[i] == 0))
+                .count();
+            if changed * 4 <= m {
+                for i in 0..pr.n_actuators() {
+                    let (now, was) = (ws.state[i] == 0, ws.assigned[i] == 0);
+                    if now != was {
+                        let col = &a[i * m..(i + 1) * m];
+                        let w = ws.w[i];
+                        let (to, from) = if now {
+                            (&mut ws.h_free, &mut ws.h_clip)
+                        } else {
+                            (&mut ws.h_clip, &mut ws.h_free)
+                        };
+                        rank_one(to, m, w, col);
+                        rank_one(from, m, -w, col);
+                        ws.assigned[i] = ws.state[i];
+                    }
+                }
+                return;
+            }
+        } else {
+            for i in 0..pr.n_actuators() {
+                let w = self.weight(i, ws.x[i]);
+                ws.w[i] = if w.is_finite() && w > 0.0 { w } else { 0.0 };
+            }
+        }
+        gram(
+            a,
+            m,
+            &ws.w,
+            &ws.state,
+            &mut ws.bt,
+            &mut ws.h_free,
+            &mut ws.h_clip,
+        );
+        ws.assigned.copy_from_slice(&ws.state);
+    }
+
+    /// Factors h_free + delta h_clip (plus a trace-relative ridge that keeps it definite
+    /// when A is rank deficient) and solves it for `rhs` into `out`.
+    fn newton_solve(&self, ws: &mut DualWorkspace, delta: f64, use_r: bool) -> bool {
+        let m = self.pr.n_dof();
+        let mut diag = 0.0f64;
+        for j in 0..m {
+            diag = diag.max(ws.h_free[j * m + j] + ws.h_clip[j * m + j]);
+        }
+        let ridge = 1e-13 * diag.max(1e-300);
+        for j in 0..m {
+            for k in j..m {
+                ws.h[j * m + k] = ws.h_free[j * m + k] + delta * ws.h_clip[j * m + k];
+            }
+            ws.h[j * m + j] += ridge;
+        }
+        let rhs = if use_r { &ws.r } else { &ws.rhs };
+        cholesky_solve(&mut ws.h, m, rhs, &mut ws.d)
+    }
+
+    /// The start from a previous solution `z0` and its active set (module doc), or with every
+    /// variable free (`None`): y from H y = sum_F a_i (z0_i + w_i c0_i) + sum_C a_i z_i - b,
+    /// c0_i = -alpha_i g'(x0_i) the marginal cost at z0.
+    fn start(&self, ws: &mut DualWorkspace, z0: Option<&[f64]>) -> bool {
+        let pr = self.pr;
+        let m = pr.n_dof();
+        let a = pr.a.as_slice();
+        for (r, b) in ws.rhs.iter_mut().zip(pr.b.iter()) {
+            *r = -b;
+        }
+        for i in 0..pr.n_actuators() {
+            let (lo, up, al, be) = (pr.lower[i], pr.upper[i], pr.alpha[i], pr.beta[i]);
+            let col = &a[i * m..(i + 1) * m];
+            let (state, z) = match z0 {
+                Some(z0) => {
+                    let z = z0[i].clamp(lo, up);
+                    let span = (up - lo).abs().clamp(1e-12, 1.0);
+                    if z <= lo + 1e-9 * span {
+                        (-1, lo)
+                    } else if z >= up - 1e-9 * span {
+                        (1, up)
+                    } else {
+                        (0, z)
+                    }
+                }
+                // every variable free, linearized at its unconstrained minimum (exact for
+                // p = 2, a start of the right sign and size otherwise)
+                None => (0, (be + 0.1f64.copysign(be)) / al),
+            };
+            let x = al * z - be;
+            let w = self.weight(i, x);
+            if !(w.is_finite() && w > 0.0) {
+                return false;
+            }
+            ws.w[i] = w;
+            ws.state[i] = state;
+            let v = if state == 0 {
+                z - w * al * self.term(i).slope(x)
+            } else {
+                z
+            };
+            for (r, aij) in ws.rhs.iter_mut().zip(col) {
+                *r += aij * v;
+            }
+        }
+        gram(
+            a,
+            m,
+            &ws.w,
+            &ws.state,
+            &mut ws.bt,
+            &mut ws.h_free,
+            &mut ws.h_clip,
+        );
+        ws.assigned.copy_from_slice(&ws.state);
+        if !self.newton_solve(ws, DELTA_MIN, false) || ws.d.iter().any(|v| !v.is_finite()) {
+            return false;
+        }
+        ws.y.copy_from_slice(&ws.d);
+        self.evaluate(ws);
+        true
+    }
+
+    /// Newton iterations from `ws.y` (after [`Dual::evaluate`]); true once the residual is
+    /// at most `tol`, or stalled below STALL relative (the KKT check then decides). Leaves
+    /// the best iterate evaluated in `ws`.
+    fn iterate(&self, ws: &mut DualWorkspace, tol: f64, stall: f64) -> bool {
+        let pr = self.pr;
+        let m = pr.n_dof();
+        let a = pr.a.as_slice();
+        let mut delta = DELTA_MIN;
+        let mut best_rn = f64::INFINITY;
+        let mut since_best = 0;
+        // the last step was exact up to rounding and delta: constant weights, the full step,
+        // and the active set it was computed with unchanged
+        let mut exact = false;
+        let mut previous_rn = f64::INFINITY;
+        ws.iterations = 0;
+        loop {
+            let rn = amax(&ws.r);
+            if !rn.is_finite() {
+                return false;
+            }
+            if rn < best_rn {
+                best_rn = rn;
+                ws.best_y.copy_from_slice(&ws.y);
+                since_best = 0;
+            } else {
+                since_best += 1;
+            }
+            // converged: to the tolerance, or to the rounding of r (weak reserves make y large
+            // and c = A^T y the difference of large terms) once a step cannot improve it
+            if rn <= tol
+                || (rn <= NEAR * tol
+                    && (exact || rn > 0.25 * previous_rn)
+                    && rn <= self.rounding(ws))
+            {
+                return true;
+            }
+            previous_rn = rn;
+            if (best_rn <= stall && since_best >= STALL_ITERATIONS)
+                || ws.iterations >= MAX_ITERATIONS
+            {
+                break;
+            }
+            ws.iterations += 1;
+            self.assemble(ws);
+            if !self.newton_solve(ws, delta, true) {
+                // not definite even with the ridge: weigh the clipped variables fully once
+                if delta >= DELTA_MAX || !self.newton_solve(ws, DELTA_MAX, true) {
+                    break;
+                }
+                delta = DELTA_MAX;
+            }
+            // ascent on phi: its gradient is r, the step d = H^-1 r
+            let d0 = dot(&ws.r, &ws.d);
+            if !(d0 > 0.0 && d0.is_finite()) {
+                break;
+            }
+            for i in 0..pr.n_actuators() {
+                ws.ad[i] = dot(&a[i * m..(i + 1) * m], &ws.d);
+            }
+            ws.c_start.copy_from_slice(&ws.c);
+            for j in 0..m {
+                ws.y[j] += ws.d[j];
+            }
+            self.evaluate(ws);
+            let d1 = dot(&ws.r, &ws.d);
+            let t = if d1 >= -FULL_STEP * d0 {
+                1.0
+            } else {
+                // the zero of phi'(t) in (0, 1) (Illinois), from c_start and A^T d
+                let db = dot(&ws.d, pr.b.as_slice());
+                let (mut lo, mut hi) = (0.0, 1.0);
+                let (mut f_lo, mut f_hi) = (self.slope_at(ws, 0.0, db), self.slope_at(ws, 1.0, db));
+                let scale = f_lo.abs();
+                let mut t = 0.5;
+                if f_lo > 0.0 && f_hi < 0.0 {
+                    let mut side = 0;
+                    for _ in 0..LINE_SEARCH_STEPS {
+                        t = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+                        if !(t > lo && t < hi) {
+                            t = 0.5 * (lo + hi);
+                        }
+                        let f = self.slope_at(ws, t, db);
+                        if f.abs() <= EXACT * scale {
+                            break;
+                        }
+                        if f > 0.0 {
+                            (lo, f_lo) = (t, f);
+                            if side == 1 {
+                                f_hi *= 0.5;
+                            }
+                            side = 1;
+                        } else {
+                            (hi, f_hi) = (t, f);
+                            if side == -1 {
+                                f_lo *= 0.5;
+                            }
+                            side = -1;
+                        }
+                    }
+                }
+                for j in 0..m {
+                    ws.y[j] += (t - 1.0) * ws.d[j];
+                }
+                self.evaluate(ws);
+                t
+            };
+            exact = self.constant && t == 1.0 && ws.state == ws.assigned;
+            if t == 1.0 {
+                delta = (delta * 0.01).max(DELTA_MIN);
+            } else if t < 0.1 {
+                delta = (delta * 10.0).min(DELTA_MAX);
+            }
+        }
+        if best_rn > stall {
+            return false;
+        }
+        if amax(&ws.r) > best_rn {
+            ws.y.copy_from_slice(&ws.best_y);
+            self.evaluate(ws);
+        }
+        true
+    }
+
+    /// A last Newton correction of the free variables in z itself, dz_F = -W_F A_F^T H^-1 r:
+    /// the same step as one on y, but its rounding is that of the small correction, not of
+    /// c = A^T y, so that A z = b then holds to the rounding of the products a_ji z_i. Kept
+    /// if it lowers the residual.
+    fn correct(&self, ws: &mut DualWorkspace) {
+        let pr = self.pr;
+        let m = pr.n_dof();
+        let a = pr.a.as_slice();
+        self.assemble(ws);
+        if !self.newton_solve(ws, DELTA_MIN, true) {
+            return;
+        }
+        let before = amax(&ws.r);
+        for (r, b) in ws.rhs.iter_mut().zip(pr.b.iter()) {
+            *r = -b;
+        }
+        for (i, col) in a.chunks_exact(m).enumerate() {
+            let z = if ws.state[i] == 0 {
+                (ws.z[i] - ws.w[i] * dot(col, &ws.d)).clamp(pr.lower[i], pr.upper[i])
+            } else {
+                ws.z[i]
+            };
+            ws.c_start[i] = z;
+            for (r, aij) in ws.rhs.iter_mut().zip(col) {
+                *r += aij * z;
+            }
+        }
+        if amax(&ws.rhs) < before {
+            ws.z.copy_from_slice(&ws.c_start);
+            ws.r.copy_from_slice(&ws.rhs);
+        }
+    }
+
+    /// The bound multipliers from stationarity, the KKT check, and the solution into `out`.
+    fn finish(&self, ws: &DualWorkspace, out: &mut Solution) -> bool {
+        let pr = self.pr;
+        let na = pr.n_actuators();
+        for v in [
+            &mut out.z,
+            &mut out.lower_multiplier,
+            &mut out.upper_multiplier,
+        ] {
+            v.resize(na, 0.0);
+        }
+        out.y.clear();
+        out.y.extend_from_slice(&ws.y);
+        let (mut size, mut worst, mut objective) = (0.0f64, 0.0f64, 0.0);
+        for i in 0..na {
+            let (al, zi) = (pr.alpha[i], ws.z[i]);
+            let term = self.term(i);
+            let x = al * zi - pr.beta[i];
+            let grad = al * term.slope(x);
+            let s = grad + ws.c[i];
+            let (lower, upper) = if ws.state[i] == -1 && s > 0.0 {
+                (s, 0.0)
+            } else if ws.state[i] == 1 && s < 0.0 {
+                (0.0, -s)
+            } else {
+                (0.0, 0.0)
+            };
+            out.z[i] = zi;
+            out.lower_multiplier[i] = lower;
+            out.upper_multiplier[i] = upper;
+            size = size.max(grad.abs()).max(ws.c[i].abs());
+            worst = worst.max((s + upper - lower).abs());
+            objective += term.value(x);
+        }
+        let residual = amax(&ws.r) / pr.b.amax().max(1.0);
+        let kkt = if worst == 0.0 {
+            residual
+        } else {
+            worst / size.max(1e-300) + residual
+        };
+        out.objective = objective;
+        out.almost = false;
+        out.iterations = 0;
+        kkt <= KKT_TOLERANCE
     }
 }
 
@@ -100,217 +754,124 @@ impl Dual<'_> {
 /// (column-major, lower triangle used) and solution of h d = rhs into `d`. False if `h` is
 /// not numerically positive definite.
 fn cholesky_solve(h: &mut [f64], m: usize, rhs: &[f64], d: &mut [f64]) -> bool {
+    // right-looking: column j of L, then the trailing lower triangle (columns contiguous)
     for j in 0..m {
-        let mut s = h[j * m + j];
-        for k in 0..j {
-            s -= h[k * m + j] * h[k * m + j];
-        }
+        let s = h[j * m + j];
         if s.is_nan() || s <= 0.0 {
             return false;
         }
         let l = s.sqrt();
         h[j * m + j] = l;
-        for i in j + 1..m {
-            let mut t = h[j * m + i];
-            for k in 0..j {
-                t -= h[k * m + i] * h[k * m + j];
+        for v in &mut h[j * m + j + 1..(j + 1) * m] {
+            *v /= l;
+        }
+        let (done, rest) = h.split_at_mut((j + 1) * m);
+        let lj = &done[j * m..];
+        for k in j + 1..m {
+            let lkj = lj[k];
+            let col = &mut rest[(k - j - 1) * m + k..(k - j) * m];
+            for (v, lij) in col.iter_mut().zip(&lj[k..m]) {
+                *v -= lij * lkj;
             }
-            h[j * m + i] = t / l;
         }
     }
-    // L w = rhs, then L^T d = w (L[i][k] = h[k * m + i])
-    for i in 0..m {
-        let mut t = rhs[i];
-        for k in 0..i {
-            t -= h[k * m + i] * d[k];
+    // L w = rhs (by columns), then L^T d = w (L_ki = h[i * m + k], contiguous in k)
+    d[..m].copy_from_slice(&rhs[..m]);
+    for j in 0..m {
+        let wj = d[j] / h[j * m + j];
+        d[j] = wj;
+        for (v, lij) in d[j + 1..m].iter_mut().zip(&h[j * m + j + 1..(j + 1) * m]) {
+            *v -= lij * wj;
         }
-        d[i] = t / h[i * m + i];
     }
     for i in (0..m).rev() {
-        let mut t = d[i];
-        for k in i + 1..m {
-            t -= h[i * m + k] * d[k];
-        }
+        let t = d[i] - dot(&h[i * m + i + 1..(i + 1) * m], &d[i + 1..m]);
         d[i] = t / h[i * m + i];
     }
     true
 }
 
-/// Solves the polynomial criterion `sum |x_i|^p`, p > 1, by Newton's method on the dual from
-/// `y0` (zeros if `None` or of the wrong length). Returns a solution only if it is a KKT point
-/// to 1e-8 (relative stationarity plus residual of A z = b); otherwise `None`.
-pub fn solve(problem: &Problem, p: f64, y0: Option<&[f64]>) -> Option<Solution> {
-    let (m, na) = (problem.n_dof(), problem.n_actuators());
-    if !(p > 1.0 && p.is_finite()) || m == 0 {
-        return None;
-    }
-    if problem.alpha.iter().any(|a| !(*a > 0.0 && a.is_finite())) {
-        return None;
-    }
-    let mut y: Vec<f64> = match y0 {
-        Some(y0) if y0.len() == m && y0.iter().all(|v| v.is_finite()) => y0.to_vec(),
-        _ => vec![0.0; m],
+/// How [`solve_in`] starts.
+#[derive(Debug, Clone, Copy)]
+pub enum Start<'a> {
+    /// every variable free (no previous frame)
+    Cold,
+    /// from the previous frame's solution and active set (module doc)
+    Previous(&'a Solution),
+    /// from given multipliers y (of this problem's rows)
+    Multipliers(&'a [f64]),
+}
+
+/// Solves `criterion` (see [`handles`]) by Newton's method on the dual from `start`, in `ws`,
+/// into `out`. True only if the result is a KKT point to 1e-8 (relative stationarity plus
+/// residual of A z = b); otherwise `out` is unspecified. A start from a previous solution
+/// that fails is retried cold.
+pub fn solve_in(
+    criterion: &Criterion,
+    problem: &Problem,
+    start: Start,
+    ws: &mut DualWorkspace,
+    out: &mut Solution,
+) -> bool {
+    let Some((muscle, reserve)) = terms(criterion) else {
+        return false;
     };
-    let mut dual = Dual {
-        problem,
-        p,
-        inv_pm1: 1.0 / (p - 1.0),
-        c: vec![0.0; na],
-        z: vec![0.0; na],
-        xu: vec![0.0; na],
-        r: vec![0.0; m],
-        magnitude: 0.0,
+    let (m, na) = (problem.n_dof(), problem.n_actuators());
+    if m == 0 || problem.alpha.iter().any(|a| !(*a > 0.0 && a.is_finite())) {
+        return false;
+    }
+    ws.size(m, na);
+    let two = Term::power(2.0);
+    let dual = Dual {
+        pr: problem,
+        muscle,
+        reserve,
+        constant: muscle == two && reserve == two,
     };
     let scale = problem.b.amax().max(1.0);
-    let tol = TOLERANCE * scale;
-    // the Newton matrix over the free variables, that over the clipped ones (their weights
-    // at the unclipped argument), and the factored combination (lower triangles)
-    let mut h_free = vec![0.0; m * m];
-    let mut h_clip = vec![0.0; m * m];
-    let mut h = vec![0.0; m * m];
-    let mut d = vec![0.0; m];
-    let mut trial = vec![0.0; m];
-    let mut r = vec![0.0; m];
-    // weight of the clipped variables in the Newton matrix (Levenberg-Marquardt-like: small
-    // once the active set is right, larger while the free set does not span the equations)
-    let mut delta = DELTA_MIN;
-    let mut phi = dual.evaluate(&y);
-    let a = problem.a.as_slice();
-    // the iterate of the smallest residual: near the optimum of large p the curvature of phi
-    // is extreme where an argument crosses 0, and the iteration may stall at rounding
-    let mut best_y = y.clone();
-    let mut best_rn = f64::INFINITY;
-    let mut since_best = 0;
-    'newton: for _ in 0..MAX_ITERATIONS {
-        let rn = amax(&dual.r);
-        if !rn.is_finite() || !phi.is_finite() {
-            return None;
+    let (tol, stall) = (TOLERANCE * scale, STALL * scale);
+    let started = match start {
+        Start::Previous(prev) if prev.z.len() == na => dual.start(ws, Some(&prev.z)),
+        Start::Multipliers(y0) if y0.len() == m && y0.iter().all(|v| v.is_finite()) => {
+            ws.y.copy_from_slice(y0);
+            dual.evaluate(ws);
+            true
         }
-        if rn < best_rn {
-            best_rn = rn;
-            best_y.copy_from_slice(&y);
-            since_best = 0;
-        } else {
-            since_best += 1;
-        }
-        if rn <= tol || (best_rn <= STALL * scale && since_best >= 3) {
-            break;
-        }
-        h_free.fill(0.0);
-        h_clip.fill(0.0);
-        for i in 0..na {
-            let al = problem.alpha[i];
-            let free = dual.free(i);
-            let x = if free {
-                al * dual.z[i] - problem.beta[i]
-            } else {
-                dual.xu[i]
-            };
-            let curv = if p == 2.0 {
-                2.0
-            } else {
-                p * (p - 1.0) * x.abs().max(MIN_ARGUMENT).powf(p - 2.0)
-            };
-            let w = 1.0 / (al * al * curv);
-            if !(w.is_finite() && w > 0.0) {
-                continue;
-            }
-            let target = if free { &mut h_free } else { &mut h_clip };
-            let col = &a[i * m..(i + 1) * m];
-            for j in 0..m {
-                let wj = w * col[j];
-                for k in j..m {
-                    target[j * m + k] += wj * col[k];
-                }
-            }
-        }
-        let diag = (0..m)
-            .map(|j| h_free[j * m + j] + h_clip[j * m + j])
-            .fold(0.0f64, f64::max)
-            .max(1e-300);
-        r.copy_from_slice(&dual.r);
-        loop {
-            // a small multiple of the identity keeps the matrix definite if A is rank deficient
-            for k in 0..m * m {
-                h[k] = h_free[k] + delta * h_clip[k];
-            }
-            for j in 0..m {
-                h[j * m + j] += 1e-13 * diag;
-            }
-            if !cholesky_solve(&mut h, m, &r, &mut d) {
-                return None;
-            }
-            // ascent on phi: its gradient is r, the step d = H^-1 r
-            let slope: f64 = r.iter().zip(&d).map(|(a, b)| a * b).sum();
-            if slope.is_nan() || slope <= 0.0 {
-                return None;
-            }
-            let mut t = 1.0;
-            for _ in 0..LINE_SEARCH_STEPS {
-                for j in 0..m {
-                    trial[j] = y[j] + t * d[j];
-                }
-                let phi_t = dual.evaluate(&trial);
-                let rn_t = amax(&dual.r);
-                let slack = 1e-15 * dual.magnitude;
-                if phi_t.is_finite() && (phi_t >= phi + 1e-4 * t * slope - slack || rn_t <= tol) {
-                    y.copy_from_slice(&trial);
-                    phi = phi_t;
-                    if t == 1.0 {
-                        delta = (delta * 0.01).max(DELTA_MIN);
-                    } else if t < 0.1 {
-                        delta = (delta * 10.0).min(DELTA_MAX);
-                    }
-                    continue 'newton;
-                }
-                t *= 0.5;
-            }
-            if delta >= DELTA_MAX {
-                // restore z(y); the KKT check below decides
-                dual.evaluate(&y);
-                best_rn = best_rn.min(amax(&dual.r));
-                break 'newton;
-            }
-            delta = (delta * 100.0).min(DELTA_MAX);
-        }
-    }
-    if best_rn > STALL * scale {
-        return None;
-    }
-    if amax(&dual.r) > best_rn {
-        y.copy_from_slice(&best_y);
-        dual.evaluate(&y);
-    }
-    // bound multipliers from stationarity: grad G + c + upper - lower = 0
-    let mut grad = vec![0.0; na];
-    let crit = super::Criterion::Polynomial { p };
-    super::gradient(&crit, problem, &dual.z, &mut grad);
-    let mut lower_multiplier = vec![0.0; na];
-    let mut upper_multiplier = vec![0.0; na];
-    for i in 0..na {
-        let s = grad[i] + dual.c[i];
-        let zi = dual.z[i];
-        if zi <= problem.lower[i] && s > 0.0 {
-            lower_multiplier[i] = s;
-        } else if zi >= problem.upper[i] && s < 0.0 {
-            upper_multiplier[i] = -s;
-        }
-    }
-    let mut sol = Solution {
-        z: std::mem::take(&mut dual.z),
-        y,
-        lower_multiplier,
-        upper_multiplier,
-        objective: 0.0,
-        almost: false,
-        iterations: 0,
+        _ => false,
     };
-    if super::conic::relative_kkt(&crit, problem, &sol) <= 1e-8 {
-        sol.objective = super::objective(&crit, problem, &sol.z);
-        Some(sol)
-    } else {
-        None
+    let mut solved = |ws: &mut DualWorkspace| {
+        dual.iterate(ws, tol, stall) && {
+            dual.correct(ws);
+            dual.finish(ws, out)
+        }
+    };
+    if started && solved(ws) {
+        return true;
     }
+    let warm_iterations = if started { ws.iterations } else { 0 };
+    let ok = dual.start(ws, None) && solved(ws);
+    ws.iterations += warm_iterations;
+    ok
+}
+
+/// Solves the polynomial criterion `sum |x_i|^p`, p > 1, by Newton's method on the dual from
+/// the multipliers `y0` (every variable free if `None` or of the wrong length), allocating
+/// its own workspace. Returns a solution only if it is a KKT point to 1e-8; otherwise `None`.
+pub fn solve(problem: &Problem, p: f64, y0: Option<&[f64]>) -> Option<Solution> {
+    let mut ws = DualWorkspace::default();
+    let mut sol = Solution::default();
+    let start = match y0 {
+        Some(y0) => Start::Multipliers(y0),
+        None => Start::Cold,
+    };
+    solve_in(
+        &Criterion::Polynomial { p },
+        problem,
+        start,
+        &mut ws,
+        &mut sol,
+    )
+    .then(|| sol)
 }
 
 #[cfg(test)]
@@ -328,6 +889,60 @@ mod tests {
         let back = &a * DVector::from_column_slice(&d);
         for i in 0..3 {
             assert!((back[i] - rhs[i]).abs() < 1e-14);
+        }
+    }
+
+    /// The closed-form stationary argument inverts the slope: g'(argument(s)) = s.
+    #[test]
+    fn argument_inverts_the_slope() {
+        for term in [
+            Term::power(2.0),
+            Term::power(1.5),
+            Term::power(3.0),
+            Term::power(6.0),
+            Term::soft(2.0),
+            Term::soft(3.0),
+            Term::soft(1.5),
+        ] {
+            for s in [-7.5, -1.0, -0.3, -1e-3, 1e-6, 0.02, 0.4, 1.0, 2.5, 40.0] {
+                let x = term.argument(s);
+                let back = term.slope(x);
+                // the slope of soft saturation is ill-conditioned near |x| = 1: a relative
+                // rounding of x changes it by about 1 / (1 - |x|^p) times as much
+                let gap = match term {
+                    Term::Soft { p, .. } => 1.0 - x.abs().powf(p),
+                    Term::Power { .. } => 1.0,
+                };
+                assert!(
+                    (back - s).abs() <= 1e-13 * s.abs() / gap,
+                    "{term:?}: s {s}, x {x}, g'(x) {back}"
+                );
+                if matches!(term, Term::Soft { .. }) {
+                    assert!(x.abs() < 1.0);
+                }
+            }
+            assert_eq!(term.argument(0.0), 0.0);
+        }
+    }
+
+    /// The curvature used for the Newton weights is the derivative of the slope.
+    #[test]
+    fn curvature_is_the_slope_derivative() {
+        for term in [
+            Term::power(3.0),
+            Term::power(1.5),
+            Term::soft(2.0),
+            Term::soft(3.0),
+        ] {
+            for x in [-0.9, -0.35, 0.05, 0.5, 0.8] {
+                let h = 1e-6;
+                let fd = (term.slope(x + h) - term.slope(x - h)) / (2.0 * h);
+                let c = term.curvature(x);
+                assert!(
+                    (fd - c).abs() <= 1e-6 * c.abs(),
+                    "{term:?} at {x}: {fd} vs {c}"
+                );
+            }
         }
     }
 }

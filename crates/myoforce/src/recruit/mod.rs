@@ -212,26 +212,22 @@ pub struct Solution {
     pub iterations: u32,
 }
 
-/// Design weight c_i of every actuator and the normalization K = max c_i f_max,i.
-fn weights(model: &Model, design: Design) -> Result<(Vec<f64>, f64), RecruitError> {
-    let mut c = Vec::with_capacity(model.n_actuators());
+/// Design weight c_i of muscle `m` (1.3.1).
+fn muscle_weight(m: &crate::muscle::Muscle, design: Design) -> Result<f64, RecruitError> {
+    Ok(match design {
+        Design::Force => 1.0,
+        Design::Activation => 1.0 / m.max_force,
+        Design::Stress => 1.0 / m.pcsa.ok_or_else(|| RecruitError::NoPcsa(m.name.clone()))?,
+    })
+}
+
+/// The normalization K = max c_i f_max,i over the muscles (1 if there are none).
+fn normalization(model: &Model, design: Design) -> Result<f64, RecruitError> {
+    let mut k = 0.0f64;
     for m in &model.muscles {
-        c.push(match design {
-            Design::Force => 1.0,
-            Design::Activation => 1.0 / m.max_force,
-            Design::Stress => 1.0 / m.pcsa.ok_or_else(|| RecruitError::NoPcsa(m.name.clone()))?,
-        });
+        k = k.max(muscle_weight(m, design)? * m.max_force);
     }
-    let k = model
-        .muscles
-        .iter()
-        .zip(&c)
-        .map(|(m, ci)| ci * m.max_force)
-        .fold(0.0, f64::max);
-    for r in &model.reserves {
-        c.push(1.0 / r.optimal_force);
-    }
-    Ok((c, if k > 0.0 { k } else { 1.0 }))
+    Ok(if k > 0.0 { k } else { 1.0 })
 }
 
 /// Fills `problem` from the reduced system in `ws` (after [`crate::reduce::reduce`]).
@@ -245,7 +241,7 @@ pub fn build_problem(
 ) -> Result<(), RecruitError> {
     let nm = model.muscles.len();
     let lead = crate::reduce::n_lead(ws);
-    let (c, k) = weights(model, settings.design)?;
+    let k = normalization(model, settings.design)?;
     if matches!(settings.criterion, Criterion::SoftSaturation { .. })
         && settings.design != Design::Activation
     {
@@ -278,8 +274,9 @@ pub fn build_problem(
         problem.u[i] = u;
         problem.lower[i] = m.min_force / n + u;
         problem.upper[i] = m.max_force / n + u;
-        problem.alpha[i] = c[i] * n / k;
-        problem.beta[i] = (c[i] * n * u + xs * c[i] * m.max_force) / k;
+        let c = muscle_weight(m, settings.design)?;
+        problem.alpha[i] = c * n / k;
+        problem.beta[i] = (c * n * u + xs * c * m.max_force) / k;
     }
     for (r, res) in model.reserves.iter().enumerate() {
         let i = nm + r;
@@ -292,13 +289,17 @@ pub fn build_problem(
     }
     let n_dof = problem.n_dof();
     for row in 0..n_dof {
-        let mut bi = ws.qt_d[lead + row];
-        for a in 0..problem.n_actuators() {
-            let v = ws.qt_actuators[(lead + row, a)] * problem.n[a];
-            problem.a[(row, a)] = v;
-            bi += v * problem.u[a];
+        problem.b[row] = ws.qt_d[lead + row];
+    }
+    for a in 0..problem.n_actuators() {
+        let (n, u) = (problem.n[a], problem.u[a]);
+        let rows = ws.qt_actuators.nrows();
+        let src = &ws.qt_actuators.as_slice()[a * rows + lead..a * rows + lead + n_dof];
+        let dst = &mut problem.a.as_mut_slice()[a * n_dof..(a + 1) * n_dof];
+        for ((d, s), b) in dst.iter_mut().zip(src).zip(problem.b.iter_mut()) {
+            *d = s * n;
+            *b += *d * u;
         }
-        problem.b[row] = bi;
     }
     Ok(())
 }
@@ -377,47 +378,157 @@ pub fn solve(criterion: &Criterion, problem: &Problem) -> Result<Solution, Recru
     }
 }
 
+/// Which path solved a frame's recruitment ([`solve_into`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Path {
+    /// Newton's method on the dual ([`dual`])
+    DualNewton,
+    /// the active-set Newton method from the previous frame ([`conic::warm`])
+    ActiveSet,
+    /// the interior-point method ([`conic::solve`])
+    InteriorPoint,
+    /// the criterion's own path through [`solve_from`] (linear, min/max, p > 6)
+    General,
+}
+
+impl Path {
+    pub fn label(&self) -> &'static str {
+        match self {
+            Path::DualNewton => "dual Newton",
+            Path::ActiveSet => "active set",
+            Path::InteriorPoint => "interior point",
+            Path::General => "general",
+        }
+    }
+}
+
+/// Reusable buffers of one trial's recruitment: with them the per-frame recruitment
+/// ([`solve_into`], [`polish_in`]) allocates nothing on the dual Newton path.
+#[derive(Debug, Clone, Default)]
+pub struct RecruitWorkspace {
+    pub dual: dual::DualWorkspace,
+    /// polish: the residual, the free variables, A_F^T and the correction
+    residual: Vec<f64>,
+    free: Vec<usize>,
+    at: Vec<f64>,
+    least_norm: rank::LeastNormScratch,
+    delta: Vec<f64>,
+}
+
+/// Solves one frame's problem into `out` with the buffers of `ws`. The smooth criteria
+/// (polynomial with 1 < p <= 6, soft saturation) go first to Newton's method on the dual
+/// from the previous frame's solution ([`dual::solve_in`]), then to the active-set Newton
+/// method from the previous frame ([`conic::warm`]), then to the interior-point method; any
+/// other criterion goes through [`solve_from`]. Returns the path that solved the frame.
+pub fn solve_into(
+    criterion: &Criterion,
+    problem: &Problem,
+    previous: Option<&Solution>,
+    ws: &mut RecruitWorkspace,
+    out: &mut Solution,
+) -> Result<Path, RecruitError> {
+    let smooth = match *criterion {
+        Criterion::Polynomial { p } => p > 1.0 && p <= DUAL_MAX_EXPONENT,
+        Criterion::SoftSaturation { p } => p > 1.0 && p <= DUAL_MAX_EXPONENT,
+        Criterion::MinMax { .. } => false,
+    };
+    if !smooth {
+        *out = solve_from(criterion, problem, previous)?;
+        return Ok(Path::General);
+    }
+    if matches!(criterion, Criterion::SoftSaturation { .. })
+        && (0..problem.n_muscles).any(|i| {
+            let x = |z: f64| problem.alpha[i] * z - problem.beta[i];
+            !(x(problem.lower[i]) >= -1.0 && x(problem.upper[i]) <= 1.0)
+        })
+    {
+        // soft saturation is defined for arguments in [-1, 1] only
+        *out = solve_from(criterion, problem, previous)?;
+        return Ok(Path::General);
+    }
+    let start = match previous {
+        Some(prev) => dual::Start::Previous(prev),
+        None => dual::Start::Cold,
+    };
+    if dual::solve_in(criterion, problem, start, &mut ws.dual, out) {
+        return Ok(Path::DualNewton);
+    }
+    if let Some(prev) = previous {
+        if let Some(sol) = conic::warm(criterion, problem, prev) {
+            *out = sol;
+            return Ok(Path::ActiveSet);
+        }
+    }
+    *out = solve(criterion, problem)?;
+    Ok(Path::InteriorPoint)
+}
+
 /// Removes the solver's residual in A z = b by the least-norm change of the variables that
 /// lie strictly inside their bounds, so that equilibrium holds to rounding (Eqn 2.39-2.40
 /// ask for eps_f, eps_m < 1e-8). The change is of the size of the solver tolerance.
 pub fn polish(problem: &Problem, sol: &mut Solution) {
+    polish_in(problem, sol, &mut RecruitWorkspace::default());
+}
+
+/// [`polish`] with the buffers of `ws`. A residual already below the dual Newton path's
+/// tolerance (1e-12 relative to max(1, |b|)) is left as it is.
+pub fn polish_in(problem: &Problem, sol: &mut Solution, ws: &mut RecruitWorkspace) {
     let (m, na) = (problem.n_dof(), problem.n_actuators());
     if m == 0 {
         return;
     }
+    let a = problem.a.as_slice();
+    let floor = dual::TOLERANCE * problem.b.amax().max(1.0);
+    ws.residual.resize(m, 0.0);
     for _ in 0..2 {
-        let mut r = problem.b.clone_owned();
+        let r = &mut ws.residual;
+        r.copy_from_slice(problem.b.as_slice());
         for i in 0..na {
             let zi = sol.z[i];
-            for row in 0..m {
-                r[row] -= problem.a[(row, i)] * zi;
+            for (rj, aij) in r.iter_mut().zip(&a[i * m..(i + 1) * m]) {
+                *rj -= aij * zi;
             }
         }
-        let rn = r.norm();
-        if rn == 0.0 {
+        let rn = r.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        if rn <= floor {
             return;
         }
-        let free: Vec<usize> = (0..na)
-            .filter(|&i| {
-                let span = (problem.upper[i] - problem.lower[i])
-                    .abs()
-                    .clamp(1e-12, 1.0);
-                sol.z[i] > problem.lower[i] + 1e-7 * span
-                    && sol.z[i] < problem.upper[i] - 1e-7 * span
-            })
-            .collect();
-        if free.is_empty() {
+        ws.free.clear();
+        for i in 0..na {
+            let span = (problem.upper[i] - problem.lower[i])
+                .abs()
+                .clamp(1e-12, 1.0);
+            if sol.z[i] > problem.lower[i] + 1e-7 * span
+                && sol.z[i] < problem.upper[i] - 1e-7 * span
+            {
+                ws.free.push(i);
+            }
+        }
+        let k = ws.free.len();
+        if k == 0 {
             return;
         }
-        let mut af = DMatrix::zeros(m, free.len());
-        for (k, &i) in free.iter().enumerate() {
-            af.set_column(k, &problem.a.column(i));
+        // A_F^T (k x m, column-major): its column j is row j of A over the free variables
+        ws.at.resize(k * m, 0.0);
+        for (q, &i) in ws.free.iter().enumerate() {
+            for j in 0..m {
+                ws.at[j * k + q] = a[i * m + j];
+            }
         }
-        let Some(delta) = rank::least_norm(&af, &r, 1e-12) else {
+        ws.delta.resize(k, 0.0);
+        if !rank::least_norm_transposed(
+            &mut ws.at,
+            k,
+            m,
+            &ws.residual,
+            1e-12,
+            &mut ws.least_norm,
+            &mut ws.delta,
+        ) {
             return;
-        };
-        for (k, &i) in free.iter().enumerate() {
-            sol.z[i] = (sol.z[i] + delta[k]).clamp(problem.lower[i], problem.upper[i]);
+        }
+        for (q, &i) in ws.free.iter().enumerate() {
+            sol.z[i] = (sol.z[i] + ws.delta[q]).clamp(problem.lower[i], problem.upper[i]);
         }
     }
 }

@@ -90,6 +90,118 @@ pub(crate) fn gram_solve(b: &DMatrix<f64>, r: &DVector<f64>, rel_tol: f64) -> Op
     Some(basis.transpose() * u)
 }
 
+/// Scratch of [`least_norm_transposed`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LeastNormScratch {
+    tau: Vec<f64>,
+    pivots: Vec<usize>,
+    rhs: Vec<f64>,
+}
+
+/// The least-norm solution x (length k) of A x = r for A (m x k) given as its transpose
+/// `at` (k x m, column-major, overwritten by its pivoted QR), without allocating once the
+/// buffers have grown: Householder QR with column pivoting of A^T Pi = Q R stops at the
+/// rank (largest remaining column norm at most `rel_tol` times the first), then
+/// R11^T u = (Pi^T r)[..rank] and x = Q [u; 0]; the equations beyond the rank are dropped
+/// (least squares in the directions A cannot reach). False if A is zero.
+pub(crate) fn least_norm_transposed(
+    at: &mut [f64],
+    k: usize,
+    m: usize,
+    r: &[f64],
+    rel_tol: f64,
+    scratch: &mut LeastNormScratch,
+    x: &mut [f64],
+) -> bool {
+    let LeastNormScratch { tau, pivots, rhs } = scratch;
+    tau.resize(m.min(k), 0.0);
+    pivots.resize(m.min(k), 0);
+    rhs.clear();
+    rhs.extend_from_slice(&r[..m]);
+    let col_norm = |at: &[f64], c: usize, from: usize| -> f64 {
+        at[c * k + from..(c + 1) * k]
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+    };
+    let mut first = 0.0;
+    let mut rank = 0;
+    for j in 0..m.min(k) {
+        let (mut best, mut best_norm) = (j, -1.0);
+        for c in j..m {
+            let norm = col_norm(at, c, j);
+            if norm > best_norm {
+                (best, best_norm) = (c, norm);
+            }
+        }
+        if j == 0 {
+            first = best_norm;
+        }
+        // (also stops on a NaN norm)
+        if best_norm.partial_cmp(&(rel_tol * first)) != Some(std::cmp::Ordering::Greater)
+            || best_norm == 0.0
+        {
+            break;
+        }
+        pivots[j] = best;
+        if best != j {
+            for i in 0..k {
+                at.swap(j * k + i, best * k + i);
+            }
+        }
+        // v = x - alpha e1 scaled to v[0] = 1 (stored below the diagonal), tau = -v0 / alpha
+        let x0 = at[j * k + j];
+        let alpha = if x0 >= 0.0 { -best_norm } else { best_norm };
+        let v0 = x0 - alpha;
+        tau[j] = -v0 / alpha;
+        for i in j + 1..k {
+            at[j * k + i] /= v0;
+        }
+        at[j * k + j] = alpha;
+        for c in j + 1..m {
+            let mut w = at[c * k + j];
+            for i in j + 1..k {
+                w += at[j * k + i] * at[c * k + i];
+            }
+            w *= tau[j];
+            at[c * k + j] -= w;
+            for i in j + 1..k {
+                at[c * k + i] -= at[j * k + i] * w;
+            }
+        }
+        rank = j + 1;
+    }
+    if rank == 0 {
+        return false;
+    }
+    for j in 0..rank {
+        rhs.swap(j, pivots[j]);
+    }
+    // R11^T u = rhs[..rank] (R[i][j] = at[j * k + i]); u into x[..rank]
+    x[..k].fill(0.0);
+    for j in 0..rank {
+        let mut t = rhs[j];
+        for i in 0..j {
+            t -= at[j * k + i] * x[i];
+        }
+        x[j] = t / at[j * k + j];
+    }
+    // x = H_0 ... H_{rank-1} [u; 0]
+    for j in (0..rank).rev() {
+        let mut w = x[j];
+        for i in j + 1..k {
+            w += at[j * k + i] * x[i];
+        }
+        w *= tau[j];
+        x[j] -= w;
+        for i in j + 1..k {
+            x[i] -= at[j * k + i] * w;
+        }
+    }
+    x[..k].iter().all(|v| v.is_finite())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -136,5 +248,42 @@ mod tests {
         let rb = &b * &x0;
         let xb = least_norm(&b, &rb, 1e-12).unwrap();
         assert!((&b * &xb - &rb).amax() < 1e-13);
+    }
+
+    /// The in-place least-norm solution agrees with the allocating one, on a full-rank and a
+    /// rank-deficient matrix.
+    #[test]
+    fn least_norm_in_place_matches() {
+        let a = DMatrix::from_fn(3, 7, |i, j| {
+            ((i * 7 + j * 3) % 5) as f64 - 2.0 + 0.1 * (i + j) as f64
+        });
+        let mut b = a.clone();
+        let row = b.row(0).into_owned();
+        b.set_row(2, &row);
+        let x0 = DVector::from_fn(7, |i, _| (i as f64 * 0.9).sin());
+        let mut scratch = LeastNormScratch::default();
+        for mat in [a, b] {
+            let r = &mat * &x0;
+            let want = least_norm(&mat, &r, 1e-12).unwrap();
+            let mut at = mat.transpose().as_slice().to_vec();
+            let mut x = vec![0.0; 7];
+            assert!(least_norm_transposed(
+                &mut at,
+                7,
+                3,
+                r.as_slice(),
+                1e-12,
+                &mut scratch,
+                &mut x
+            ));
+            for i in 0..7 {
+                assert!(
+                    (x[i] - want[i]).abs() < 1e-13,
+                    "{i}: {} vs {}",
+                    x[i],
+                    want[i]
+                );
+            }
+        }
     }
 }
