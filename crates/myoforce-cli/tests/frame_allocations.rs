@@ -1,0 +1,173 @@
+//! The frame loop of `optimization::run` allocates nothing per frame on the dual Newton
+//! path: a counting global allocator (per thread) compares a trial of N frames with one of
+//! 2N frames. Before its loop `run` sizes its results and one solution per frame (four
+//! vectors each); every other allocation would show as a difference beyond 4 N. Every frame
+//! must have taken the dual Newton path (the interior-point fallback allocates).
+//!
+//! Cases: the built-in lower limb (47 muscles, 5 DOF) with the smooth criteria of Tab 3.3
+//! (p = 2, p = 3, soft saturation p = 2 and 3), and the OpenSim gait2392 trial (92 muscles,
+//! 23 DOF, weak pelvis residuals) with p = 2 where ../shared/data has it.
+
+use myoforce::drivers::{self, DriverOptions, Drivers};
+use myoforce::loads::{self, LoadTable};
+use myoforce::optimization::{self, Shift};
+use myoforce::recruit::{Criterion, Path as RecruitPath, RecruitSettings};
+use myoforce::{Model, Workspace};
+use myoforce_io::{builtin, model_toml, motion};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::path::Path;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn count() {
+    // (try_with: the thread-local may be gone while a thread exits)
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        System.alloc(layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        System.realloc(ptr, layout, new_size)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+/// The first `n` frames of `d`.
+fn first(d: &Drivers, n: usize) -> Drivers {
+    let nc = d.n_coordinates;
+    Drivers {
+        times: d.times[..n].to_vec(),
+        n_coordinates: nc,
+        q: d.q[..n * nc].to_vec(),
+        qd: d.qd[..n * nc].to_vec(),
+        qdd: d.qdd[..n * nc].to_vec(),
+    }
+}
+
+/// Allocations of `optimization::run` on the first N and 2N frames, each in a fresh
+/// workspace: the difference beyond the 4 N vectors of the N further per-frame solutions.
+fn extra_allocations(
+    model: &Model,
+    d: &Drivers,
+    l: &LoadTable,
+    criterion: Criterion,
+    n: usize,
+) -> u64 {
+    let settings = RecruitSettings {
+        criterion,
+        ..Default::default()
+    };
+    let shift = Shift::none(model.muscles.len());
+    let mut counts = Vec::new();
+    for frames in [n, 2 * n] {
+        let short = first(d, frames);
+        let mut ws = Workspace::new(model);
+        let before = allocations();
+        let res = optimization::run(model, &short, l, &settings, &shift, &mut ws);
+        let after = allocations();
+        for (f, r) in res.frames.iter().enumerate() {
+            assert_eq!(
+                r.path,
+                Some(RecruitPath::DualNewton),
+                "{}: frame {f} ({:?}) did not take the dual Newton path",
+                criterion.label(),
+                r.status
+            );
+        }
+        counts.push(after - before);
+    }
+    let extra = counts[1] - counts[0];
+    println!(
+        "{}: {} allocations for {n} frames, {} for {}: {} beyond the 4 per frame",
+        criterion.label(),
+        counts[0],
+        counts[1],
+        2 * n,
+        extra as i64 - 4 * n as i64
+    );
+    extra - 4 * n as u64
+}
+
+#[test]
+fn builtin_frame_loop_allocates_nothing() {
+    let builder = builtin::lower_limb("HSR").expect("built-in model");
+    let model = model_toml::build(&builder, Path::new("builtin:HSR")).expect("valid model");
+    let table = builtin::demo_motion("HSR").expect("demo motion");
+    let series = motion::coordinate_series(&model, &table, true);
+    let d = drivers::prepare(&model, &series, &DriverOptions::default()).expect("drivers");
+    let l = loads::sample(&model, &d.times).expect("loads");
+    for criterion in [
+        Criterion::Polynomial { p: 2.0 },
+        Criterion::Polynomial { p: 3.0 },
+        Criterion::SoftSaturation { p: 2.0 },
+        Criterion::SoftSaturation { p: 3.0 },
+    ] {
+        assert_eq!(extra_allocations(&model, &d, &l, criterion, 60), 0);
+    }
+}
+
+#[test]
+fn gait2392_frame_loop_allocates_nothing() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/osm-JointReactionTutorial-gait2392");
+    if !dir.is_dir() {
+        println!("skipped: {} is absent", dir.display());
+        return;
+    }
+    let (mut builder, _, _) = myoforce_osim::load_model(
+        &dir.join("subject01_simbody_adjusted_StaticOp.osim"),
+        &myoforce_osim::ConversionOptions::default(),
+    )
+    .unwrap();
+    let (actuators, _) =
+        myoforce_osim::read_actuators(&dir.join("gait2392_SO_weak_Residual_Actuators.xml"))
+            .unwrap();
+    actuators.add_to(&mut builder);
+    let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
+    let (specs, _) =
+        myoforce_osim::load_external_loads(&dir.join("foot_floor_loads.xml"), None, &bodies)
+            .unwrap();
+    let skeleton = builder.build().unwrap();
+    let path = dir.join("subject01_walk1_Kinematics.sto");
+    let table = myoforce_io::storage::Storage::read(&path).unwrap();
+    let series = motion::coordinate_series(&skeleton, &table, motion::in_degrees(&table, &path));
+    let opts = DriverOptions {
+        from: Some(0.5),
+        to: Some(1.999),
+        step: Some(10),
+        ..Default::default()
+    };
+    let d = drivers::prepare(&skeleton, &series, &opts).unwrap();
+    for spec in specs {
+        builder
+            .external_load(myoforce_osim::loads::resample_like_opensim(&spec, &d.times).unwrap());
+    }
+    let model = builder.build().unwrap();
+    let l = loads::sample(&model, &d.times).unwrap();
+    assert_eq!(
+        extra_allocations(&model, &d, &l, Criterion::Polynomial { p: 2.0 }, 60),
+        0
+    );
+}
