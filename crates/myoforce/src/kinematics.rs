@@ -1,8 +1,10 @@
 //! Position, velocity and acceleration analysis (dissertation 2.1.1-2.1.3).
 //!
 //! Positions follow the open tree: A_child = A_F R_FM R_CM^T, from the drivers. Velocities and
-//! accelerations come from the constraint Jacobian [Phi_r Phi_pi'] (Eqn 2.5), factored once by
-//! LU and solved with the right-hand sides of Eqn 2.4 (-Phi^D_t) and Eqn 2.6 (gamma).
+//! accelerations come from the constraint Jacobian [Phi_r Phi_pi'] (Eqn 2.5) with the
+//! right-hand sides of Eqn 2.4 (-Phi^D_t) and Eqn 2.6 (gamma). The Jacobian of a tree is block
+//! lower-triangular ([`TreeJacobian`]), so both are solved by forward substitution over the
+//! joints; [`analyse_dense`] keeps the dense LU of the whole matrix as the reference.
 //!
 //! Joint k contributes six rows: with V = [omega_FM; x_dot_FM] (in F) linear in the body
 //! velocities, V = W v, the joint prescribes V = S q_dot. Rows E W with E = [S^+; N^T] are the
@@ -13,7 +15,7 @@ use crate::dense;
 use crate::joint::{self, JointMotion};
 use crate::model::Model;
 use crate::workspace::Workspace;
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 /// Why a frame's kinematics could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -123,8 +125,10 @@ pub fn position(model: &Model, ws: &mut Workspace) {
 /// The blocks of joint k's relative-velocity map V = W_C v_C + W_P v_P (rows [angular;
 /// linear] in F; columns [r_dot; omega'] of the body), and its velocity-product term b.
 struct JointBlocks {
-    w_child: nalgebra::Matrix6<f64>,
-    w_parent: nalgebra::Matrix6<f64>,
+    w_child: Matrix6<f64>,
+    w_parent: Matrix6<f64>,
+    /// W_C^{-1} = [[A_C skew(s_M) R_FC^T, A_F]; [R_FC^T, 0]] (rows [r_dot; omega'])
+    w_child_inverse: Matrix6<f64>,
 }
 
 fn joint_blocks(model: &Model, ws: &Workspace, k: usize) -> JointBlocks {
@@ -138,14 +142,23 @@ fn joint_blocks(model: &Model, ws: &Workspace, k: usize) -> JointBlocks {
     let s_m = j.frame_in_child.location_in_body - model.bodies[c].mass_center_in_body;
     let s_f = j.frame_in_parent.location_in_body - c_p;
     let x = m.origin_m_in_f;
-    let mut w_child = nalgebra::Matrix6::zeros();
+    let mut w_child = Matrix6::zeros();
     let r_fc = a_f_t * a_c;
     w_child.fixed_view_mut::<3, 3>(0, 3).copy_from(&r_fc);
     w_child.fixed_view_mut::<3, 3>(3, 0).copy_from(&a_f_t);
     w_child
         .fixed_view_mut::<3, 3>(3, 3)
         .copy_from(&(-r_fc * skew(&s_m)));
-    let mut w_parent = nalgebra::Matrix6::zeros();
+    let mut w_child_inverse = Matrix6::zeros();
+    let r_cf = r_fc.transpose();
+    w_child_inverse
+        .fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(a_c * skew(&s_m) * r_cf));
+    w_child_inverse
+        .fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&a_f_t.transpose());
+    w_child_inverse.fixed_view_mut::<3, 3>(3, 0).copy_from(&r_cf);
+    let mut w_parent = Matrix6::zeros();
     if j.parent.is_some() {
         let r_fp = r_pf.transpose();
         w_parent.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-r_fp));
@@ -154,15 +167,80 @@ fn joint_blocks(model: &Model, ws: &Workspace, k: usize) -> JointBlocks {
             .fixed_view_mut::<3, 3>(3, 3)
             .copy_from(&(r_fp * skew(&s_f) + skew(&x) * r_fp));
     }
-    JointBlocks { w_child, w_parent }
+    JointBlocks {
+        w_child,
+        w_parent,
+        w_child_inverse,
+    }
 }
 
-/// Velocity analysis (2.1.2): assembles [Phi_r Phi_pi'] and its right side [q_dot; 0]
-/// (Eqn 2.4), factors it (Eqn 2.5) and solves for `ws.velocity`.
-pub fn velocity(model: &Model, ws: &mut Workspace) -> Result<(), KinematicsError> {
-    ws.jacobian.fill(0.0);
+/// The block structure of the constraint Jacobian [Phi_r Phi_pi'] of a tree (Eqn 2.5).
+///
+/// In topological order the Jacobian is block lower-triangular: the six rows of joint k have a
+/// block D_k = E_k W_C in the columns of its child (body k) and a block O_k = E_k W_P in the
+/// columns of its parent (a body before k), and nothing else. So J x = b is a forward
+/// substitution over the joints, x_k = D_k^{-1} (b_k - O_k x_parent), and J^T lambda = d a
+/// backward one from the leaves, lambda_k = D_k^{-T} (d_k - sum over child joints c of
+/// O_c^T lambda_c): O(nB) work instead of the O((6 nB)^3) of a dense LU.
+/// D_k^{-1} = W_C^{-1} [S N] in closed form (E = [S^+; N^T] has the inverse [S N]).
+#[derive(Debug, Clone)]
+pub struct TreeJacobian {
+    /// per joint: its parent body (`None`: ground)
+    pub parent: Vec<Option<usize>>,
+    /// per joint: D_k, the block of its rows in the child's columns
+    pub child_block: Vec<Matrix6<f64>>,
+    /// per joint: O_k, the block of its rows in the parent's columns (zero for ground)
+    pub parent_block: Vec<Matrix6<f64>>,
+    /// per joint: D_k^{-1}
+    pub child_block_inverse: Vec<Matrix6<f64>>,
+}
+
+impl TreeJacobian {
+    /// Sized for `model` (body k is the child of joint k).
+    pub fn new(model: &Model) -> Self {
+        let nb = model.n_bodies();
+        TreeJacobian {
+            parent: model.joints.iter().map(|j| j.parent).collect(),
+            child_block: vec![Matrix6::identity(); nb],
+            parent_block: vec![Matrix6::zeros(); nb],
+            child_block_inverse: vec![Matrix6::identity(); nb],
+        }
+    }
+
+    /// Solves J x = b in place: `x` holds b (rows in joint order) on entry and the body
+    /// velocities [r_dot_i; omega'_i] on exit. Root to leaves.
+    pub fn solve(&self, x: &mut DVector<f64>) {
+        for k in 0..self.parent.len() {
+            let mut b: Vector6<f64> = x.fixed_rows::<6>(6 * k).into_owned();
+            if let Some(p) = self.parent[k] {
+                b -= self.parent_block[k] * x.fixed_rows::<6>(6 * p);
+            }
+            x.fixed_rows_mut::<6>(6 * k)
+                .copy_from(&(self.child_block_inverse[k] * b));
+        }
+    }
+
+    /// Solves J^T lambda = d in place: `x` holds d (per body) on entry and lambda (rows in
+    /// joint order) on exit. Leaves to root.
+    pub fn solve_transpose(&self, x: &mut DVector<f64>) {
+        for k in (0..self.parent.len()).rev() {
+            let d: Vector6<f64> = x.fixed_rows::<6>(6 * k).into_owned();
+            let lambda = self.child_block_inverse[k].tr_mul(&d);
+            x.fixed_rows_mut::<6>(6 * k).copy_from(&lambda);
+            if let Some(p) = self.parent[k] {
+                let mut dp = x.fixed_rows_mut::<6>(6 * p);
+                dp -= self.parent_block[k].tr_mul(&lambda);
+            }
+        }
+    }
+}
+
+/// Fills the joint rows E_k, the Jacobian blocks (`ws.jacobian` and `ws.tree`) and D_k^{-1}.
+/// Only the blocks of the tree are written; the rest of `ws.jacobian` stays zero from
+/// [`Workspace::new`].
+fn assemble(model: &Model, ws: &mut Workspace) -> Result<(), KinematicsError> {
     for (k, j) in model.joints.iter().enumerate() {
-        let mut e = nalgebra::Matrix6::zeros();
+        let mut e = Matrix6::zeros();
         joint::constraint_rows(&ws.joint_motion[k], &mut e).map_err(|local| {
             KinematicsError::LostFreedom {
                 joint: j.name.clone(),
@@ -171,33 +249,65 @@ pub fn velocity(model: &Model, ws: &mut Workspace) -> Result<(), KinematicsError
         })?;
         let blocks = joint_blocks(model, ws, k);
         let c = j.child;
-        ws.jacobian
-            .fixed_view_mut::<6, 6>(6 * k, 6 * c)
-            .copy_from(&(e * blocks.w_child));
+        debug_assert_eq!(c, k, "body k is the child of joint k");
+        let d = e * blocks.w_child;
+        ws.jacobian.fixed_view_mut::<6, 6>(6 * k, 6 * c).copy_from(&d);
+        ws.tree.child_block[k] = d;
         if let Some(p) = j.parent {
-            ws.jacobian
-                .fixed_view_mut::<6, 6>(6 * k, 6 * p)
-                .copy_from(&(e * blocks.w_parent));
+            let o = e * blocks.w_parent;
+            ws.jacobian.fixed_view_mut::<6, 6>(6 * k, 6 * p).copy_from(&o);
+            ws.tree.parent_block[k] = o;
         }
+        // E^{-1} = [S N]: the subspace, then the kinematic rows transposed
+        let m = &ws.joint_motion[k];
+        let mut e_inv = Matrix6::zeros();
+        for col in 0..6 {
+            if col < m.n_coordinates {
+                e_inv.set_column(col, &m.subspace[col]);
+            } else {
+                e_inv.set_column(col, &e.row(col).transpose());
+            }
+        }
+        ws.tree.child_block_inverse[k] = blocks.w_child_inverse * e_inv;
         ws.joint_rows[k] = e;
     }
+    Ok(())
+}
+
+/// The right side of Eqn 2.4, [q_dot; 0] per joint, in `ws.velocity`.
+fn velocity_rhs(ws: &mut Workspace) {
+    ws.velocity.fill(0.0);
+    for (c, &row) in ws.driver_row.iter().enumerate() {
+        ws.velocity[row] = ws.qd[c];
+    }
+}
+
+/// Velocity analysis (2.1.2): assembles the blocks of [Phi_r Phi_pi'] and solves Eqn 2.4 for
+/// `ws.velocity` by forward substitution over the tree ([`TreeJacobian::solve`]).
+pub fn velocity(model: &Model, ws: &mut Workspace) -> Result<(), KinematicsError> {
+    assemble(model, ws)?;
+    velocity_rhs(ws);
+    ws.tree.solve(&mut ws.velocity);
+    Ok(())
+}
+
+/// The dense reference of [`velocity`]: the same Jacobian, factored by a dense LU (Eqn 2.5)
+/// into `ws.lu`, which [`acceleration_dense`] and [`crate::reactions::resultant_dense`] use.
+pub fn velocity_dense(model: &Model, ws: &mut Workspace) -> Result<(), KinematicsError> {
+    assemble(model, ws)?;
     ws.lu.copy_from(&ws.jacobian);
     dense::lu_factor(&mut ws.lu, &mut ws.lu_pivots).map_err(|s| KinematicsError::Singular {
         column: s.column,
         relative_pivot: s.relative_pivot,
         body: model.bodies[s.column / 6].name.clone(),
     })?;
-    ws.velocity.fill(0.0);
-    for (c, &row) in ws.driver_row.iter().enumerate() {
-        ws.velocity[row] = ws.qd[c];
-    }
+    velocity_rhs(ws);
     dense::lu_solve(&ws.lu, &ws.lu_pivots, &mut ws.velocity);
     Ok(())
 }
 
-/// Acceleration analysis (2.1.3): right side gamma = [q_ddot; 0] + E (S_dot q_dot - W_dot v)
-/// (Eqn 2.6), solved with the factors of the velocity analysis.
-pub fn acceleration(model: &Model, ws: &mut Workspace) {
+/// gamma of Eqn 2.6 in `ws.acceleration`.
+fn acceleration_rhs(model: &Model, ws: &mut Workspace) {
     for (k, j) in model.joints.iter().enumerate() {
         let b = velocity_product(model, ws, k);
         let g = ws.joint_rows[k] * (ws.joint_motion[k].bias - b);
@@ -206,6 +316,18 @@ pub fn acceleration(model: &Model, ws: &mut Workspace) {
             ws.acceleration[6 * k + local] += ws.qdd[c];
         }
     }
+}
+
+/// Acceleration analysis (2.1.3): right side gamma = [q_ddot; 0] + E (S_dot q_dot - W_dot v)
+/// (Eqn 2.6), solved over the tree with the blocks of the velocity analysis.
+pub fn acceleration(model: &Model, ws: &mut Workspace) {
+    acceleration_rhs(model, ws);
+    ws.tree.solve(&mut ws.acceleration);
+}
+
+/// The dense reference of [`acceleration`]: solved with the LU of [`velocity_dense`].
+pub fn acceleration_dense(model: &Model, ws: &mut Workspace) {
+    acceleration_rhs(model, ws);
     dense::lu_solve(&ws.lu, &ws.lu_pivots, &mut ws.acceleration);
 }
 
@@ -246,10 +368,18 @@ fn velocity_product(model: &Model, ws: &Workspace, k: usize) -> Vector6<f64> {
     b
 }
 
-/// All three stages for the frame in `ws.q`, `ws.qd`, `ws.qdd`.
+/// All three stages for the frame in `ws.q`, `ws.qd`, `ws.qdd`, over the tree.
 pub fn analyse(model: &Model, ws: &mut Workspace) -> Result<(), KinematicsError> {
     position(model, ws);
     velocity(model, ws)?;
     acceleration(model, ws);
+    Ok(())
+}
+
+/// The dense reference of [`analyse`] (LU of the whole Jacobian); also fills `ws.lu`.
+pub fn analyse_dense(model: &Model, ws: &mut Workspace) -> Result<(), KinematicsError> {
+    position(model, ws);
+    velocity_dense(model, ws)?;
+    acceleration_dense(model, ws);
     Ok(())
 }

@@ -218,13 +218,13 @@ pub(crate) fn point(model: &Model, ws: &Workspace, p: &PathPoint) -> (Vector3<f6
 }
 
 /// Moment arm of every actuator about coordinate `c` (m, or dimensionless for a translation):
-/// -dl/dq_c, the generalized force of a unit tension on the coordinate. Uses one solve with
-/// the velocity analysis's factors.
+/// -dl/dq_c, the generalized force of a unit tension on the coordinate. Uses one solve over
+/// the tree with the velocity analysis's blocks.
 pub fn moment_arms(ws: &mut Workspace, c: usize, out: &mut [f64]) {
     // body velocities for a unit speed of coordinate c, all other drivers still
     ws.scratch.fill(0.0);
     ws.scratch[ws.driver_row[c]] = 1.0;
-    crate::dense::lu_solve(&ws.lu, &ws.lu_pivots, &mut ws.scratch);
+    ws.tree.solve(&mut ws.scratch);
     for (a, o) in out.iter_mut().enumerate() {
         *o = -ws.actuator_columns.column(a).dot(&ws.scratch);
     }

@@ -4,7 +4,6 @@
 //! reason and, when infeasible, with the coordinates the actuators cannot balance; the other
 //! frames still finish.
 
-use crate::dense;
 use crate::drivers::Drivers;
 use crate::equilibrium;
 use crate::kinematics;
@@ -358,7 +357,7 @@ fn accuracy(model: &Model, ws: &mut Workspace, forces: &[f64], loads: &[JointLoa
         &nalgebra::DVector::from_column_slice(forces),
         1.0,
     );
-    dense::lu_solve_transpose(&ws.lu, &ws.lu_pivots, &mut ws.lambda);
+    ws.tree.solve_transpose(&mut ws.lambda);
     let (mut ef, mut em) = (0.0, 0.0);
     for (k, l) in loads.iter().enumerate() {
         let new = reactions::joint_load(model, ws, k);
@@ -382,7 +381,7 @@ fn diagnose(model: &Model, ws: &Workspace, problem: &Problem) -> Vec<(usize, f64
             cols[(j, k)] = -ws.jacobian[(row, j)];
         }
     }
-    reduce::apply_qt(&ws.reaction_qr, &ws.reaction_tau, &mut cols);
+    reduce::to_reduced_basis(ws, &mut cols);
     let na = problem.n_actuators();
     let nb = balanced.len();
     let mut p = Problem::new(problem.n_dof(), problem.n_muscles, na + nb);

@@ -28,8 +28,15 @@ pub struct JointLoad {
 }
 
 /// Resultant reactions (2.4.3): solves [Phi_r Phi_pi']^T lambda = d (Eqn 2.12 with every column
-/// and no muscles) into `ws.lambda`, with the LU factors of the velocity analysis.
+/// and no muscles) into `ws.lambda`, by back substitution over the tree from the leaves.
 pub fn resultant(ws: &mut Workspace) {
+    ws.lambda.copy_from(&ws.d);
+    ws.tree.solve_transpose(&mut ws.lambda);
+}
+
+/// The dense reference of [`resultant`], with the LU factors of
+/// [`crate::kinematics::analyse_dense`].
+pub fn resultant_dense(ws: &mut Workspace) {
     ws.lambda.copy_from(&ws.d);
     dense::lu_solve_transpose(&ws.lu, &ws.lu_pivots, &mut ws.lambda);
 }

@@ -1,14 +1,21 @@
-//! Reduction (dissertation 2.3.6, Fig 2.9): Householder QR of C_R without forming Q, so that
-//! the last n_DOF rows of Q^T [C_R C_act] [lambda; f] = Q^T d involve the actuators alone:
-//! C_red f = d_red. After recruitment the reactions follow by back substitution,
-//! R lambda = d_lead - C_lead f (Eqn 2.27).
+//! Reduction (dissertation 2.3.6, Fig 2.9): eliminate the reactions from
+//! [C_R C_act] [lambda; f] = d, leaving n_DOF equations in the actuators alone, C_red f = d_red.
+//!
+//! [`reduce`] does it over the tree: the left null space of C_R is spanned by the
+//! balanced-coordinate rows of J^{-T}, computed by forward substitution over the subtree of
+//! each coordinate's joint, so C_red are minus the moment arms and d_red minus the
+//! inverse-dynamics generalized forces; [`reactions`] recovers lambda by one back substitution
+//! from the leaves. [`reduce_dense`] and [`reactions_dense`] are the dissertation's
+//! Householder QR of C_R without forming Q (the last n_DOF rows of Q^T are another basis of the
+//! same space) and its back substitution R lambda = d_lead - C_lead f (Eqn 2.27), kept as the
+//! reference.
 //!
 //! C_R is the transpose of the constraint Jacobian without the rows of the drivers that the
 //! muscles balance (Eqn 2.13).
 
 use crate::model::Model;
 use crate::workspace::Workspace;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView, Vector6};
 
 /// Householder QR of `a` (m x k, m >= k) in place: R on and above the diagonal, the
 /// Householder vectors (unit first entry implied) below it, their scalars in `tau`.
@@ -94,9 +101,95 @@ pub struct ReduceError {
     pub joint: String,
 }
 
-/// Builds C_R from the kept rows of the Jacobian, factors it, and writes Q^T C_act and Q^T d
-/// into `ws.qt_actuators` and `ws.qt_d`. Needs `ws.jacobian`, `ws.actuator_columns`, `ws.d`.
-pub fn reduce(model: &Model, ws: &mut Workspace) -> Result<(), ReduceError> {
+/// The reduction over the tree: with Z = the balanced-coordinate rows of J^{-T} (J the
+/// constraint Jacobian), Z C_R = 0 and Z has full row rank, so the rows of Z span the
+/// orthogonal complement of range(C_R), as the last rows of the dissertation's Q^T do, and
+/// C_red f = d_red with C_red = Z [C_Mus C_res], d_red = Z d is the same reduced system
+/// (Eqn 2.19 after 2.3.6) in another basis: row r says that the actuators' generalized force
+/// on the r-th balanced coordinate equals the inverse-dynamics one (the entries are minus
+/// moment arms and minus generalized forces). Row r of Z is the velocity field of a unit speed
+/// of that coordinate ([`crate::kinematics::TreeJacobian::solve`] of a unit driver row), zero
+/// outside its joint's subtree; a column of C_act is zero outside the few bodies the actuator
+/// acts on, so C_red costs a few 6-vector dot products per actuator.
+///
+/// Writes rows n_lead.. of `ws.qt_actuators` and `ws.qt_d` (the leading rows are not formed:
+/// [`reactions`] recovers the multipliers over the tree). Needs the velocity analysis,
+/// `ws.actuator_columns` and `ws.d`. Cannot fail for a tree whose velocity analysis
+/// succeeded (J is then invertible, so C_R has full column rank); the `Result` is the one
+/// of [`reduce_dense`].
+pub fn reduce(_model: &Model, ws: &mut Workspace) -> Result<(), ReduceError> {
+    reduction_basis(ws);
+    let lead = ws.kept_rows.len();
+    let n_dof = ws.dropped_rows.len();
+    let zt = &ws.reduction_basis_t;
+    for r in 0..n_dof {
+        ws.qt_d[lead + r] = 0.0;
+    }
+    for (i, rows) in ws.body_reduced_rows.iter().enumerate() {
+        let di = ws.d.fixed_rows::<6>(6 * i);
+        for &r in rows {
+            ws.qt_d[lead + r] += zt.fixed_view::<6, 1>(6 * i, r).dot(&di);
+        }
+    }
+    let nb = ws.n_bodies;
+    for a in 0..ws.actuator_columns.ncols() {
+        for r in 0..n_dof {
+            ws.qt_actuators[(lead + r, a)] = 0.0;
+        }
+        for i in 0..nb {
+            let ci = ws.actuator_columns.fixed_view::<6, 1>(6 * i, a);
+            if ci.iter().all(|&v| v == 0.0) {
+                continue;
+            }
+            for &r in &ws.body_reduced_rows[i] {
+                ws.qt_actuators[(lead + r, a)] += zt.fixed_view::<6, 1>(6 * i, r).dot(&ci);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Z^T into `ws.reduction_basis_t`: column r = J^{-1} e_row for the driver row of the r-th
+/// balanced coordinate, by forward substitution over its joint's subtree only.
+fn reduction_basis(ws: &mut Workspace) {
+    let tree = &ws.tree;
+    for (r, &row) in ws.dropped_rows.iter().enumerate() {
+        let bodies = &ws.reduced_row_bodies[r];
+        let k = row / 6;
+        let mut col = ws.reduction_basis_t.column_mut(r);
+        col.fixed_rows_mut::<6>(6 * k)
+            .copy_from(&tree.child_block_inverse[k].column(row % 6));
+        for &j in &bodies[1..] {
+            let p = tree.parent[j].expect("a descendant has a parent body");
+            let b: Vector6<f64> = tree.parent_block[j] * col.fixed_rows::<6>(6 * p);
+            col.fixed_rows_mut::<6>(6 * j)
+                .copy_from(&(-(tree.child_block_inverse[j] * b)));
+        }
+    }
+}
+
+/// Full-length columns (6 nB rows, the layout of `ws.actuator_columns`) into the basis of
+/// [`reduce`]: rows n_lead.. of each column become its reduced rows Z c; the leading rows
+/// are cleared. For diagnostics off the frame loop (allocates one vector).
+pub fn to_reduced_basis(ws: &Workspace, cols: &mut DMatrix<f64>) {
+    let lead = ws.kept_rows.len();
+    let n_dof = ws.dropped_rows.len();
+    let mut red = vec![0.0; n_dof];
+    for mut c in cols.column_iter_mut() {
+        for (r, v) in red.iter_mut().enumerate() {
+            *v = ws.reduction_basis_t.column(r).dot(&c);
+        }
+        c.fill(0.0);
+        for r in 0..n_dof {
+            c[lead + r] = red[r];
+        }
+    }
+}
+
+/// The dense reference of [`reduce`] (Fig 2.9): builds C_R from the kept rows of the
+/// Jacobian, factors it by Householder QR and writes Q^T C_act and Q^T d into
+/// `ws.qt_actuators` and `ws.qt_d`. Needs `ws.jacobian`, `ws.actuator_columns`, `ws.d`.
+pub fn reduce_dense(model: &Model, ws: &mut Workspace) -> Result<(), ReduceError> {
     for (c, &row) in ws.kept_rows.iter().enumerate() {
         for k in 0..ws.jacobian.ncols() {
             ws.reaction_qr[(k, c)] = ws.jacobian[(row, k)];
@@ -118,9 +211,23 @@ pub fn n_lead(ws: &Workspace) -> usize {
     ws.kept_rows.len()
 }
 
-/// Reactions from actuator forces (Eqn 2.27): R lambda_kept = d_lead - C_lead f, scattered
-/// into `ws.lambda` (zero at the dropped rows).
+/// Reactions from actuator forces (Eqn 2.27, over the tree): lambda = J^{-T} (d - C_act f)
+/// by back substitution from the leaves ([`crate::kinematics::TreeJacobian::solve_transpose`]),
+/// with the dropped rows set to zero (their values are the residual of C_red f = d_red).
+/// Into `ws.lambda`. Needs the velocity analysis, `ws.d` and `ws.actuator_columns`.
 pub fn reactions(ws: &mut Workspace, forces: &[f64]) {
+    ws.lambda.copy_from(&ws.d);
+    let f = DVectorView::from_slice(forces, forces.len());
+    ws.lambda.gemv(-1.0, &ws.actuator_columns, &f, 1.0);
+    ws.tree.solve_transpose(&mut ws.lambda);
+    for &row in &ws.dropped_rows {
+        ws.lambda[row] = 0.0;
+    }
+}
+
+/// The dense reference of [`reactions`] (Eqn 2.27): R lambda_kept = d_lead - C_lead f with the
+/// factors of [`reduce_dense`], scattered into `ws.lambda` (zero at the dropped rows).
+pub fn reactions_dense(ws: &mut Workspace, forces: &[f64]) {
     let k = ws.kept_rows.len();
     let mut rhs = std::mem::take(&mut ws.reaction_rhs);
     for i in 0..k {

@@ -2,6 +2,7 @@
 //! thread; the frame loop allocates nothing.
 
 use crate::joint::JointMotion;
+use crate::kinematics::TreeJacobian;
 use crate::model::Model;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3};
 
@@ -31,7 +32,10 @@ pub struct Workspace {
     /// [Phi_r Phi_pi'] (6 nB x 6 nB): rows 6k..6k+6 are joint k's (driver rows first);
     /// columns 6i..6i+3 are r_dot_i (ground), 6i+3..6i+6 omega'_i (body frame)
     pub jacobian: DMatrix<f64>,
-    /// LU factors of `jacobian` (Eqn 2.5)
+    /// the blocks of `jacobian` along the tree and the inverses of its diagonal blocks
+    pub tree: TreeJacobian,
+    /// LU factors of `jacobian` (Eqn 2.5), filled only by the dense reference
+    /// ([`crate::kinematics::analyse_dense`])
     pub lu: DMatrix<f64>,
     pub lu_pivots: Vec<usize>,
     /// [r_dot_i; omega'_i] per body
@@ -62,12 +66,24 @@ pub struct Workspace {
     pub kept_rows: Vec<usize>,
     /// rows of the drivers that muscles balance (the dropped columns)
     pub dropped_rows: Vec<usize>,
-    /// Householder QR of C_R (6 nB x kept)
+    /// Z^T (6 nB x n_DOF): column r is J^{-1} e_row, the body velocities [r_dot_i; omega'_i]
+    /// for a unit speed of the r-th balanced coordinate; Z C_R = 0 (crate::reduce)
+    pub reduction_basis_t: DMatrix<f64>,
+    /// per balanced coordinate (row of C_red): the bodies its speed moves (the subtree of its
+    /// joint), in topological order
+    pub reduced_row_bodies: Vec<Vec<usize>>,
+    /// per body: the rows of C_red whose coordinate moves it (its ancestors' balanced
+    /// coordinates and its own joint's)
+    pub body_reduced_rows: Vec<Vec<usize>>,
+    /// Householder QR of C_R (6 nB x kept), filled only by the dense reference
+    /// ([`crate::reduce::reduce_dense`])
     pub reaction_qr: DMatrix<f64>,
     pub reaction_tau: Vec<f64>,
-    /// Q^T [C_Mus C_res]; its last n_DOF rows are C_red
+    /// rows n_lead.. hold C_red (n_DOF x (nM + nR)): Z [C_Mus C_res] from
+    /// [`crate::reduce::reduce`], or the last rows of Q^T [C_Mus C_res] from the dense
+    /// reference (which also fills the leading rows Q^T C_lead)
     pub qt_actuators: DMatrix<f64>,
-    /// Q^T d; its last n_DOF entries are d_red
+    /// entries n_lead.. hold d_red: Z d, or the last entries of Q^T d (dense reference)
     pub qt_d: DVector<f64>,
     /// scratch for Eqn 2.27
     pub reaction_rhs: Vec<f64>,
@@ -91,7 +107,33 @@ impl Workspace {
         let kept_rows: Vec<usize> = (0..n).filter(|r| !dropped_rows.contains(r)).collect();
         let na = model.n_actuators();
         let nk = kept_rows.len();
+        let n_dof = dropped_rows.len();
+        // the bodies each joint moves: its child and the child's descendants
+        let mut subtree: Vec<Vec<usize>> = (0..nb).map(|k| vec![k]).collect();
+        for k in (0..nb).rev() {
+            if let Some(p) = model.joints[k].parent {
+                let below = subtree[k].clone();
+                subtree[p].extend(below);
+            }
+        }
+        for s in subtree.iter_mut() {
+            s.sort_unstable();
+        }
+        let reduced_row_bodies: Vec<Vec<usize>> = dropped_rows
+            .iter()
+            .map(|&row| subtree[row / 6].clone())
+            .collect();
+        let mut body_reduced_rows = vec![Vec::new(); nb];
+        for (r, bodies) in reduced_row_bodies.iter().enumerate() {
+            for &i in bodies {
+                body_reduced_rows[i].push(r);
+            }
+        }
         Workspace {
+            tree: TreeJacobian::new(model),
+            reduction_basis_t: DMatrix::zeros(n, n_dof),
+            reduced_row_bodies,
+            body_reduced_rows,
             muscle_length: vec![0.0; model.muscles.len()],
             actuator_columns: DMatrix::zeros(n, na),
             reaction_qr: DMatrix::zeros(n, nk),

@@ -9,7 +9,7 @@ use common::{random_paths, random_tree_builder, set_motion, Lcg};
 use myoforce::function::Function;
 use myoforce::model::{BalancedBy, Model};
 use myoforce::muscle::{ConditionSpec, MovingSpec, MuscleSpec, PathPointSpec};
-use myoforce::{dense, equilibrium, kinematics, muscles, reactions, reduce, Workspace};
+use myoforce::{equilibrium, kinematics, muscles, reactions, reduce, Workspace};
 use nalgebra::{DMatrix, DVector};
 
 fn model_with_muscles(seed: u64) -> Model {
@@ -297,7 +297,7 @@ fn reduced_equations(model: Model) {
         let f = DVector::from_fn(na, |_, _| rng.uniform(0.0, 500.0));
         let mut lambda = ws.d.clone_owned();
         lambda.gemv(-1.0, &ws.actuator_columns, &f, 1.0);
-        dense::lu_solve_transpose(&ws.lu, &ws.lu_pivots, &mut lambda);
+        ws.tree.solve_transpose(&mut lambda);
         let rf = &arms * &f;
         for (r, &c) in balanced.iter().enumerate() {
             let unbalanced = -lambda[ws.driver_row[c]];
@@ -326,7 +326,7 @@ fn reduced_equations(model: Model) {
             .collect();
         let mut lambda = ws.d.clone_owned();
         lambda.gemv(-1.0, &ws.actuator_columns, &f, 1.0);
-        dense::lu_solve_transpose(&ws.lu, &ws.lu_pivots, &mut lambda);
+        ws.tree.solve_transpose(&mut lambda);
         for &c in &balanced {
             assert!(
                 lambda[ws.driver_row[c]].abs()

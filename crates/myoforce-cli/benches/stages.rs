@@ -1,0 +1,196 @@
+//! Per-frame cost of each mechanics stage (kinematics, equilibrium, muscle columns, reduction,
+//! reactions) on the built-in lower limb (201-frame demo cycle) and on the gait2392 Static
+//! Optimization trial of ../shared/data (skipped with a message where absent), for the
+//! tree-structured path and the dense reference in the same run.
+//!
+//! One iteration is one frame (frames taken in turn): the stages before the one measured run
+//! untimed on the same workspace, then the stage alone is timed, so every number is the cost
+//! of that stage per frame with the workspace hot, as in the frame loop. The reaction stage
+//! uses the actuator forces of a full recruitment run (quadratic criterion, activations).
+
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion as Bench};
+use myoforce::drivers::{self, DriverOptions, Drivers};
+use myoforce::loads::{self, LoadTable};
+use myoforce::optimization::{self, Shift};
+use myoforce::recruit::RecruitSettings;
+use myoforce::{equilibrium, kinematics, muscles, reactions, reduce, Model, Workspace};
+use myoforce_io::{builtin, model_toml, motion};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+fn demo_trial() -> (Model, Drivers, LoadTable) {
+    let builder = builtin::lower_limb("HSR").expect("built-in model");
+    let model = model_toml::build(&builder, Path::new("builtin:HSR")).expect("valid model");
+    let table = builtin::demo_motion("HSR").expect("demo motion");
+    let series = motion::coordinate_series(&model, &table, true);
+    let d = drivers::prepare(&model, &series, &DriverOptions::default()).expect("drivers");
+    let l = loads::sample(&model, &d.times).expect("loads");
+    (model, d, l)
+}
+
+/// The JointReactionTutorial's gait2392 trial (92 muscles, 23 DOF, weak pelvis residuals,
+/// 0.5-1.999 s, every 10th frame), as in `trials.rs`.
+fn gait2392_trial() -> Option<(Model, Drivers, LoadTable)> {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/osm-JointReactionTutorial-gait2392");
+    if !d.is_dir() {
+        println!("gait2392 stage benchmark skipped: {} is absent", d.display());
+        return None;
+    }
+    let (mut builder, _, _) = myoforce_osim::load_model(
+        &d.join("subject01_simbody_adjusted_StaticOp.osim"),
+        &myoforce_osim::ConversionOptions::default(),
+    )
+    .ok()?;
+    let (actuators, _) =
+        myoforce_osim::read_actuators(&d.join("gait2392_SO_weak_Residual_Actuators.xml")).ok()?;
+    actuators.add_to(&mut builder);
+    let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
+    let (specs, _) =
+        myoforce_osim::load_external_loads(&d.join("foot_floor_loads.xml"), None, &bodies).ok()?;
+    let skeleton = builder.build().ok()?;
+    let path = d.join("subject01_walk1_Kinematics.sto");
+    let table = myoforce_io::storage::Storage::read(&path).ok()?;
+    let series = motion::coordinate_series(&skeleton, &table, motion::in_degrees(&table, &path));
+    let opts = DriverOptions {
+        from: Some(0.5),
+        to: Some(1.999),
+        step: Some(10),
+        ..Default::default()
+    };
+    let dr = drivers::prepare(&skeleton, &series, &opts).ok()?;
+    for l in specs {
+        builder.external_load(myoforce_osim::loads::resample_like_opensim(&l, &dr.times).ok()?);
+    }
+    let model = builder.build().ok()?;
+    let l = loads::sample(&model, &dr.times).ok()?;
+    Some((model, dr, l))
+}
+
+/// The stages of one frame, in pipeline order.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Stage {
+    Kinematics,
+    Equilibrium,
+    Resultant,
+    MuscleColumns,
+    Reduction,
+    Reactions,
+}
+
+const STAGES: [(Stage, &str); 6] = [
+    (Stage::Kinematics, "kinematics"),
+    (Stage::Equilibrium, "equilibrium"),
+    (Stage::Resultant, "resultant reactions"),
+    (Stage::MuscleColumns, "muscle columns"),
+    (Stage::Reduction, "reduction"),
+    (Stage::Reactions, "reactions"),
+];
+
+/// Which implementation of the O(nB) stages runs.
+#[derive(Clone, Copy)]
+enum Path_ {
+    Tree,
+    Dense,
+}
+
+struct Trial<'a> {
+    model: &'a Model,
+    drivers: &'a Drivers,
+    loads: &'a LoadTable,
+    /// per frame, the recruited actuator forces (NaN rows for unsolved frames are skipped)
+    forces: Vec<f64>,
+    frames: Vec<usize>,
+}
+
+/// Runs `stage` of frame `f` (drivers already loaded).
+fn run_stage(t: &Trial, ws: &mut Workspace, f: usize, stage: Stage, path: Path_) {
+    let na = t.model.n_actuators();
+    match (stage, path) {
+        (Stage::Kinematics, Path_::Tree | Path_::Dense) => {
+            kinematics::analyse(t.model, ws).expect("kinematics");
+        }
+        (Stage::Equilibrium, _) => equilibrium::right_hand_side(t.model, t.loads.frame(f), ws),
+        (Stage::Resultant, _) => reactions::resultant(ws),
+        (Stage::MuscleColumns, _) => muscles::columns(t.model, ws),
+        (Stage::Reduction, _) => reduce::reduce(t.model, ws).expect("reduction"),
+        (Stage::Reactions, _) => {
+            reduce::reactions(ws, &t.forces[f * na..(f + 1) * na]);
+            for k in 0..t.model.joints.len() {
+                std::hint::black_box(reactions::joint_load(t.model, ws, k));
+            }
+        }
+    }
+}
+
+fn bench_stages(group: &mut BenchmarkGroup<'_, criterion::measurement::WallTime>, t: &Trial) {
+    let mut ws = Workspace::new(t.model);
+    for (stage, name) in STAGES {
+        for (path, label) in [(Path_::Tree, "tree"), (Path_::Dense, "dense")] {
+            group.bench_function(format!("{name}, {label}"), |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for i in 0..iters {
+                        let f = t.frames[i as usize % t.frames.len()];
+                        t.drivers.frame(f, &mut ws.q, &mut ws.qd, &mut ws.qdd);
+                        for (before, _) in STAGES.iter().filter(|(s, _)| *s < stage) {
+                            run_stage(t, &mut ws, f, *before, path);
+                        }
+                        let start = Instant::now();
+                        run_stage(t, &mut ws, f, stage, path);
+                        total += start.elapsed();
+                    }
+                    total
+                })
+            });
+        }
+    }
+}
+
+fn trial<'a>(model: &'a Model, drivers: &'a Drivers, loads: &'a LoadTable) -> Trial<'a> {
+    let mut ws = Workspace::new(model);
+    let shift = Shift::none(model.muscles.len());
+    let r = optimization::run(
+        model,
+        drivers,
+        loads,
+        &RecruitSettings::default(),
+        &shift,
+        &mut ws,
+    );
+    let frames = (0..drivers.n_frames())
+        .filter(|&f| r.frames[f].status == optimization::Status::Solved)
+        .collect();
+    Trial {
+        model,
+        drivers,
+        loads,
+        forces: r.forces,
+        frames,
+    }
+}
+
+fn bench_lower_limb(c: &mut Bench) {
+    let (model, d, l) = demo_trial();
+    let t = trial(&model, &d, &l);
+    let mut group = c.benchmark_group("lower limb stage per frame");
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(2));
+    bench_stages(&mut group, &t);
+    group.finish();
+}
+
+fn bench_gait2392(c: &mut Bench) {
+    let Some((model, d, l)) = gait2392_trial() else {
+        return;
+    };
+    let t = trial(&model, &d, &l);
+    let mut group = c.benchmark_group("gait2392 stage per frame");
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(2));
+    bench_stages(&mut group, &t);
+    group.finish();
+}
+
+criterion_group!(benches, bench_lower_limb, bench_gait2392);
+criterion_main!(benches);
