@@ -107,15 +107,22 @@ struct Trial<'a> {
 fn run_stage(t: &Trial, ws: &mut Workspace, f: usize, stage: Stage, path: Path_) {
     let na = t.model.n_actuators();
     match (stage, path) {
-        (Stage::Kinematics, Path_::Tree | Path_::Dense) => {
-            kinematics::analyse(t.model, ws).expect("kinematics");
+        (Stage::Kinematics, Path_::Tree) => kinematics::analyse(t.model, ws).expect("kinematics"),
+        (Stage::Kinematics, Path_::Dense) => {
+            kinematics::analyse_dense(t.model, ws).expect("kinematics")
         }
         (Stage::Equilibrium, _) => equilibrium::right_hand_side(t.model, t.loads.frame(f), ws),
-        (Stage::Resultant, _) => reactions::resultant(ws),
+        (Stage::Resultant, Path_::Tree) => reactions::resultant(ws),
+        (Stage::Resultant, Path_::Dense) => reactions::resultant_dense(ws),
         (Stage::MuscleColumns, _) => muscles::columns(t.model, ws),
-        (Stage::Reduction, _) => reduce::reduce(t.model, ws).expect("reduction"),
+        (Stage::Reduction, Path_::Tree) => reduce::reduce(t.model, ws).expect("reduction"),
+        (Stage::Reduction, Path_::Dense) => reduce::reduce_dense(t.model, ws).expect("reduction"),
         (Stage::Reactions, _) => {
-            reduce::reactions(ws, &t.forces[f * na..(f + 1) * na]);
+            let forces = &t.forces[f * na..(f + 1) * na];
+            match path {
+                Path_::Tree => reduce::reactions(ws, forces),
+                Path_::Dense => reduce::reactions_dense(ws, forces),
+            }
             for k in 0..t.model.joints.len() {
                 std::hint::black_box(reactions::joint_load(t.model, ws, k));
             }

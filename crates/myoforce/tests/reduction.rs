@@ -381,3 +381,26 @@ fn internal_loads_cancel(model: Model) {
         assert!((m1 + m2).norm() < 1e-9 * scale, "body {b}: {m1} + {m2}");
     }
 }
+
+/// The tree-structured kinematics, reduction and reactions agree with the dense LU and QR
+/// references on the random tree of every joint type (with muscles, moving and conditional
+/// points and reserves), frame after frame: velocities, accelerations, resultant
+/// multipliers, the reduced system (its least-norm solution) and the reactions of Eqn 2.27.
+#[test]
+fn tree_mechanics_agree_with_the_dense_references() {
+    for (seed, points) in [(11, false), (31, true)] {
+        let model = model_with_muscles_and_points(seed, points);
+        let paths = random_paths(&model, seed + 2);
+        let mut tree = Workspace::new(&model);
+        let mut dense = Workspace::new(&model);
+        let mut worst = common::agreement::Agreement::default();
+        for k in 0..25 {
+            set_motion(&mut tree, &paths, 0.09 * k as f64);
+            let a = common::agreement::compare_frame(&model, &[], &mut tree, &mut dense, false);
+            worst.worst(&a);
+        }
+        println!("seed {seed}: {worst:?}");
+        assert!(tree.dropped_rows.len() >= 3, "the tree has balanced coordinates");
+        worst.assert_below(1e-10, &format!("random tree {seed}"));
+    }
+}

@@ -380,3 +380,4 @@ pub fn random_paths(model: &Model, seed: u64) -> Vec<Sine> {
         })
         .collect()
 }
+pub mod agreement;
