@@ -28,16 +28,19 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
         if !wraps.is_empty() {
             // wrapped paths: tangent points are fixed points of the wrap object's body (the
             // envelope theorem, crate::wrap); the surface arcs only add length
+            let mut scratch = std::mem::take(&mut ws.wrap_scratch);
             for strand in &muscle.strands {
-                let path = crate::wrap::wrapped_path(model, ws, wraps, strand);
-                for w in path.windows(2) {
+                crate::wrap::wrapped_path_into(model, ws, wraps, strand, &mut scratch);
+                for w in scratch.path.windows(2) {
                     if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
                         length += w[1].arc;
                     } else {
-                        length += segment(model, ws, m, &w[0].point, &w[1].point);
+                        let (p, q) = (w[0].path_point(strand), w[1].path_point(strand));
+                        length += segment(model, ws, m, p, q);
                     }
                 }
             }
+            ws.wrap_scratch = scratch;
             ws.muscle_length[m] = length;
             continue;
         }

@@ -60,6 +60,8 @@ pub struct Workspace {
     pub muscle_length: Vec<f64>,
     /// [C_Mus C_res] (6 nB x (nM + nR)), Eqn 2.16
     pub actuator_columns: DMatrix<f64>,
+    /// buffers of the wrapping pass (crate::wrap)
+    pub wrap_scratch: crate::wrap::WrapScratch,
 
     // --- reduction (2.3.6)
     /// rows of `jacobian` whose reactions the joints carry (columns of C_R, Eqn 2.13)
@@ -135,6 +137,7 @@ impl Workspace {
             reduced_row_bodies,
             body_reduced_rows,
             muscle_length: vec![0.0; model.muscles.len()],
+            wrap_scratch: crate::wrap::WrapScratch::for_model(model),
             actuator_columns: DMatrix::zeros(n, na),
             reaction_qr: DMatrix::zeros(n, nk),
             reaction_tau: vec![0.0; nk],

@@ -400,16 +400,63 @@ impl WrapObject {
     }
 }
 
-/// One point of a wrapped path.
+/// One point of a wrapped path: a point of the strand, or a tangent point (a fixed point of
+/// the wrap object's body).
 #[derive(Debug, Clone)]
 pub struct WrappedPoint {
-    pub point: PathPoint,
+    /// the tangent point (a fixed point on the wrap object's body); for a strand point a
+    /// placeholder: use [`WrappedPoint::path_point`]
+    pub tangent: PathPoint,
     /// index of the original point in the strand, `None` for a tangent point
     pub original: Option<usize>,
     /// the muscle's wrap (index into its list) a tangent point belongs to
     pub wrap: Option<usize>,
     /// m, for the second tangent point of a wrap: the length over the surface from the first
     pub arc: f64,
+}
+
+impl WrappedPoint {
+    /// The path point: `strand[original]`, or the tangent point.
+    #[inline]
+    pub fn path_point<'a>(&'a self, strand: &'a [PathPoint]) -> &'a PathPoint {
+        match self.original {
+            Some(k) => &strand[k],
+            None => &self.tangent,
+        }
+    }
+}
+
+/// Reusable buffers of the wrapping pass (one per workspace), so that the frame loop does not
+/// allocate once their capacities are reached ([`WrapScratch::for_model`] reserves them).
+#[derive(Debug, Clone, Default)]
+pub struct WrapScratch {
+    pub path: Vec<WrappedPoint>,
+    order: Vec<usize>,
+    result: Vec<u8>,
+}
+
+impl WrapScratch {
+    /// Capacities for the longest wrapped strand of `model`: its points plus two tangent
+    /// points per wrap.
+    pub fn for_model(model: &Model) -> Self {
+        let mut points = 0;
+        let mut wraps = 0;
+        for (m, muscle) in model.muscles.iter().enumerate() {
+            let nw = model.muscle_wraps.get(m).map_or(0, |w| w.len());
+            if nw == 0 {
+                continue;
+            }
+            wraps = wraps.max(nw);
+            for strand in &muscle.strands {
+                points = points.max(strand.len() + 2 * nw);
+            }
+        }
+        WrapScratch {
+            path: Vec::with_capacity(points),
+            order: Vec::with_capacity(wraps),
+            result: Vec::with_capacity(wraps),
+        }
+    }
 }
 
 /// m, a path point in ground at the frame's coordinates.
@@ -441,13 +488,20 @@ fn to_body_frame(
 
 /// m, the length of a wrapped path: straight segments, and the arcs between the two tangent
 /// points of a wrap.
-pub fn path_length(model: &Model, ws: &Workspace, path: &[WrappedPoint]) -> f64 {
+pub fn path_length(
+    model: &Model,
+    ws: &Workspace,
+    strand: &[PathPoint],
+    path: &[WrappedPoint],
+) -> f64 {
     let mut l = 0.0;
     for w in path.windows(2) {
         if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
             l += w[1].arc;
         } else {
-            l += (in_ground(model, ws, &w[1].point) - in_ground(model, ws, &w[0].point)).norm();
+            let p0 = in_ground(model, ws, w[0].path_point(strand));
+            let p1 = in_ground(model, ws, w[1].path_point(strand));
+            l += (p1 - p0).norm();
         }
     }
     l
@@ -462,25 +516,47 @@ pub fn wrapped_path(
     wraps: &[PathWrap],
     strand: &[PathPoint],
 ) -> Vec<WrappedPoint> {
-    let mut path: Vec<WrappedPoint> = strand
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| p.is_active(&ws.q))
-        .map(|(k, p)| WrappedPoint {
-            point: p.clone(),
-            original: Some(k),
-            wrap: None,
-            arc: 0.0,
-        })
-        .collect();
+    let mut scratch = WrapScratch::default();
+    wrapped_path_into(model, ws, wraps, strand, &mut scratch);
+    scratch.path
+}
+
+/// [`wrapped_path`] into `scratch.path`, reusing its buffers (no allocation once their
+/// capacities suffice).
+pub fn wrapped_path_into(
+    model: &Model,
+    ws: &Workspace,
+    wraps: &[PathWrap],
+    strand: &[PathPoint],
+    scratch: &mut WrapScratch,
+) {
+    let WrapScratch {
+        path,
+        order,
+        result,
+    } = scratch;
+    path.clear();
+    let placeholder = |k: usize| WrappedPoint {
+        tangent: PathPoint::fixed(strand[k].body, Vector3::zeros()),
+        original: Some(k),
+        wrap: None,
+        arc: 0.0,
+    };
+    for (k, p) in strand.iter().enumerate() {
+        if p.is_active(&ws.q) {
+            path.push(placeholder(k));
+        }
+    }
     if wraps.is_empty() || path.len() < 2 {
-        return path;
+        return;
     }
     let n = wraps.len();
-    let mut order: Vec<usize> = (0..n).collect();
+    order.clear();
+    order.extend(0..n);
     let max_passes = if n < 2 { 1 } else { 8 };
     let mut last_length = f64::INFINITY;
-    let mut result = vec![0u8; n]; // 0 no wrap, 1 inside radius, 2 wrapped, 3 mandatory
+    result.clear();
+    result.resize(n, 0u8); // 0 no wrap, 1 inside radius, 2 wrapped, 3 mandatory
     for pass in 0..max_passes {
         for i in 0..n {
             let wi = order[i];
@@ -512,8 +588,8 @@ pub fn wrapped_path(
                 if path[a].wrap.is_some() && path[a].wrap == path[b].wrap {
                     continue;
                 }
-                let pa = in_ground(model, ws, &path[a].point);
-                let pb = in_ground(model, ws, &path[b].point);
+                let pa = in_ground(model, ws, path[a].path_point(strand));
+                let pb = in_ground(model, ws, path[b].path_point(strand));
                 let wa = obj.from_body(&to_body_frame(model, ws, obj.body, &pa));
                 let wb = obj.from_body(&to_body_frame(model, ws, obj.body, &pb));
                 let outcome = obj.wrap_line(&wa, &wb);
@@ -540,7 +616,7 @@ pub fn wrapped_path(
                 path.insert(
                     a + 1,
                     WrappedPoint {
-                        point: fixed(&w.t1),
+                        tangent: fixed(&w.t1),
                         original: None,
                         wrap: Some(wi),
                         arc: 0.0,
@@ -549,7 +625,7 @@ pub fn wrapped_path(
                 path.insert(
                     a + 2,
                     WrappedPoint {
-                        point: fixed(&w.t2),
+                        tangent: fixed(&w.t2),
                         original: None,
                         wrap: Some(wi),
                         arc: w.arc,
@@ -557,7 +633,7 @@ pub fn wrapped_path(
                 );
             }
         }
-        let length = path_length(model, ws, &path);
+        let length = path_length(model, ws, strand, path);
         if (length - last_length).abs() < 0.0005 {
             break;
         }
@@ -567,7 +643,6 @@ pub fn wrapped_path(
             path.retain(|x| x.wrap != Some(0));
         }
     }
-    path
 }
 
 /// Validates the builder's wrap objects and muscle wraps (`body_of`: a body name's index,
