@@ -101,59 +101,60 @@ pub fn evaluate(joint: &Joint, q: &[f64], qd: &[f64], out: &mut JointMotion) {
 
 /// Splits the six relative motions into driver rows and kinematic rows (used by the
 /// constraint Jacobian). Writes E = [S^+ ; N^T] with N an orthonormal basis of the complement
-/// of range(S), so that E S = [I; 0]. Returns `Err(j)` when column j of S is (nearly)
-/// dependent on the ones before it: the joint has lost a degree of freedom at this
+/// of range(S), so that E S = [I; 0] and E^{-1} = [S N]. From the Householder QR of S
+/// (S = Q [R; 0], Q = [Q1 N]): S^+ = R^{-1} Q1^T. Returns `Err(j)` when column j of S is
+/// (nearly) dependent on the ones before it: the joint has lost a degree of freedom at this
 /// configuration (gimbal lock, or a coordinate whose functions have zero slope here).
 pub fn constraint_rows(m: &JointMotion, e: &mut nalgebra::Matrix6<f64>) -> Result<(), usize> {
     let nq = m.n_coordinates;
-    // Modified Gram-Schmidt on S, then completion with unit vectors.
-    let mut q = [Vector6::<f64>::zeros(); 6];
-    let mut r = nalgebra::Matrix6::<f64>::zeros();
+    // a: S, reduced in place to R by the reflectors H_j = I - tau_j v_j v_j^T
+    let mut a = [Vector6::<f64>::zeros(); MAX_JOINT_COORDINATES];
+    a[..nq].copy_from_slice(&m.subspace[..nq]);
+    let mut v = [Vector6::<f64>::zeros(); MAX_JOINT_COORDINATES];
+    let mut tau = [0.0; MAX_JOINT_COORDINATES];
     for j in 0..nq {
-        let mut v = m.subspace[j];
-        let scale = v.norm();
-        for (i, qi) in q.iter().enumerate().take(j) {
-            let rij = qi.dot(&v);
-            r[(i, j)] = rij;
-            v -= qi * rij;
+        let scale = m.subspace[j].norm();
+        let mut norm2 = 0.0;
+        for i in j..6 {
+            norm2 += a[j][i] * a[j][i];
         }
-        let n = v.norm();
+        let n = norm2.sqrt();
         if n.is_nan() || n <= 1e-9 * scale.max(1e-300) || scale == 0.0 {
             return Err(j);
         }
-        r[(j, j)] = n;
-        q[j] = v / n;
+        let x0 = a[j][j];
+        let alpha = if x0 >= 0.0 { -n } else { n };
+        let mut vj = Vector6::zeros();
+        vj[j] = x0 - alpha;
+        for i in j + 1..6 {
+            vj[i] = a[j][i];
+        }
+        let t = 2.0 / vj.norm_squared();
+        for col in a.iter_mut().take(nq).skip(j) {
+            let w = t * vj.dot(col);
+            *col -= vj * w;
+        }
+        v[j] = vj;
+        tau[j] = t;
     }
-    let mut k = nq;
-    for unit in 0..6 {
-        if k == 6 {
-            break;
-        }
-        let mut v = Vector6::zeros();
-        v[unit] = 1.0;
-        for _ in 0..2 {
-            for qi in q.iter().take(k) {
-                let d = qi.dot(&v);
-                v -= qi * d;
-            }
-        }
-        let n = v.norm();
-        if n > 0.5 {
-            q[k] = v / n;
-            k += 1;
+    // Q = H_0 H_1 ... H_{nq-1}, column by column
+    let mut q = nalgebra::Matrix6::<f64>::identity();
+    for j in (0..nq).rev() {
+        for mut col in q.column_iter_mut() {
+            let w = tau[j] * v[j].dot(&col);
+            col -= v[j] * w;
         }
     }
-    // Rows 0..nq: S^+ = R^{-1} Q1^T; rows nq..6: Q2^T.
+    // rows 0..nq: S^+ = R^{-1} Q1^T by back substitution; rows nq..6: N^T
     for i in (0..nq).rev() {
-        // row i of R^{-1} Q1^T = (q_i - sum_{j>i} r_ij row_j) / r_ii
-        let mut row = q[i].transpose();
-        for j in i + 1..nq {
-            row -= e.row(j) * r[(i, j)];
+        let mut row = q.column(i).transpose();
+        for k in i + 1..nq {
+            row -= e.row(k) * a[k][i];
         }
-        e.set_row(i, &(row / r[(i, i)]));
+        e.set_row(i, &(row / a[i][i]));
     }
-    for (i, qi) in q.iter().enumerate().skip(nq) {
-        e.set_row(i, &qi.transpose());
+    for i in nq..6 {
+        e.set_row(i, &q.column(i).transpose());
     }
     Ok(())
 }

@@ -7,6 +7,7 @@
 //! tension then applies minus that column to the bodies. A reserve actuator's column is minus
 //! the Jacobian row of its coordinate's driver: it applies a generalized force to the coordinate.
 
+use crate::kinematics::TreeJacobian;
 use crate::model::Model;
 use crate::muscle::{PathPoint, ReserveKind};
 use crate::workspace::Workspace;
@@ -31,13 +32,19 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
             let mut scratch = std::mem::take(&mut ws.wrap_scratch);
             for strand in &muscle.strands {
                 crate::wrap::wrapped_path_into(model, ws, wraps, strand, &mut scratch);
-                for w in scratch.path.windows(2) {
-                    if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
-                        length += w[1].arc;
-                    } else {
-                        let (p, q) = (w[0].path_point(strand), w[1].path_point(strand));
-                        length += segment(model, ws, m, p, q);
+                let mut prev = None;
+                for (k, w) in scratch.path.iter().enumerate() {
+                    let q = w.path_point(strand);
+                    let at_q = point(model, ws, q);
+                    if let Some((p, at_p)) = prev {
+                        let w0 = &scratch.path[k - 1];
+                        if w0.wrap.is_some() && w0.wrap == w.wrap {
+                            length += w.arc;
+                        } else {
+                            length += segment(ws, m, p, at_p, q, at_q);
+                        }
                     }
+                    prev = Some((q, at_q));
                 }
             }
             ws.wrap_scratch = scratch;
@@ -45,15 +52,16 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
             continue;
         }
         for strand in &muscle.strands {
-            let mut prev: Option<&PathPoint> = None;
+            let mut prev: Option<(&PathPoint, _)> = None;
             for q in strand {
                 if !q.is_active(&ws.q) {
                     continue;
                 }
-                if let Some(p) = prev {
-                    length += segment(model, ws, m, p, q);
+                let at_q = point(model, ws, q);
+                if let Some((p, at_p)) = prev {
+                    length += segment(ws, m, p, at_p, q, at_q);
                 }
-                prev = Some(q);
+                prev = Some((q, at_q));
             }
         }
         ws.muscle_length[m] = length;
@@ -62,10 +70,7 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
         match reserve.kind {
             ReserveKind::Coordinate(c) => {
                 let row = ws.driver_row[c];
-                let mut col = ws.actuator_columns.column_mut(nm + r);
-                for k in 0..col.len() {
-                    col[k] = -ws.jacobian[(row, k)];
-                }
+                add_row(&mut ws.actuator_columns, nm + r, &ws.tree, row, -1.0);
             }
             _ => {
                 let mut loads = [(0, Vector3::zeros(), Vector3::zeros()); 2];
@@ -143,10 +148,16 @@ pub fn reserve_body_loads(
     out.into_iter().flatten()
 }
 
-/// Adds the segment P -> Q to muscle `m`'s column; returns its length.
-fn segment(model: &Model, ws: &mut Workspace, m: usize, p: &PathPoint, q: &PathPoint) -> f64 {
-    let (pg, sp) = point(model, ws, p);
-    let (qg, sq) = point(model, ws, q);
+/// Adds the segment P -> Q to muscle `m`'s column; returns its length. `at_p`, `at_q`: the
+/// points in ground and their offsets from the mass centre ([`point`]).
+fn segment(
+    ws: &mut Workspace,
+    m: usize,
+    p: &PathPoint,
+    (pg, sp): (Vector3<f64>, Vector3<f64>),
+    q: &PathPoint,
+    (qg, sq): (Vector3<f64>, Vector3<f64>),
+) -> f64 {
     let delta = qg - pg;
     let l = delta.norm();
     if l == 0.0 {
@@ -184,25 +195,26 @@ fn segment(model: &Model, ws: &mut Workspace, m: usize, p: &PathPoint, q: &PathP
             let c = mc.coordinate;
             let dl_dq = sign * ub[k] * mc.function.eval2(ws.q[c])[1];
             if dl_dq != 0.0 {
-                add_row(
-                    &mut ws.actuator_columns,
-                    m,
-                    &ws.jacobian,
-                    ws.driver_row[c],
-                    dl_dq,
-                );
+                add_row(&mut ws.actuator_columns, m, &ws.tree, ws.driver_row[c], dl_dq);
             }
         }
     }
     l
 }
 
-/// column m of `cols` += s * row `row` of `jacobian`
+/// column m of `cols` += s * row `row` of the constraint Jacobian, whose only nonzero blocks
+/// are those of the joint's child and parent ([`crate::kinematics::TreeJacobian`])
 #[inline]
-fn add_row(cols: &mut DMatrix<f64>, m: usize, jacobian: &DMatrix<f64>, row: usize, s: f64) {
+fn add_row(cols: &mut DMatrix<f64>, m: usize, tree: &TreeJacobian, row: usize, s: f64) {
+    let (k, local) = (row / 6, row % 6);
     let mut col = cols.column_mut(m);
-    for k in 0..col.len() {
-        col[k] += s * jacobian[(row, k)];
+    for i in 0..6 {
+        col[6 * k + i] += s * tree.child_block[k][(local, i)];
+    }
+    if let Some(p) = tree.parent[k] {
+        for i in 0..6 {
+            col[6 * p + i] += s * tree.parent_block[k][(local, i)];
+        }
     }
 }
 
