@@ -34,7 +34,10 @@ fn gait2392_trial() -> Option<(Model, Drivers, LoadTable)> {
     let d = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/osm-JointReactionTutorial-gait2392");
     if !d.is_dir() {
-        println!("gait2392 stage benchmark skipped: {} is absent", d.display());
+        println!(
+            "gait2392 stage benchmark skipped: {} is absent",
+            d.display()
+        );
         return None;
     }
     let (mut builder, _, _) = myoforce_osim::load_model(
@@ -89,7 +92,7 @@ const STAGES: [(Stage, &str); 6] = [
 
 /// Which implementation of the O(nB) stages runs.
 #[derive(Clone, Copy)]
-enum Path_ {
+enum Mechanics {
     Tree,
     Dense,
 }
@@ -104,24 +107,28 @@ struct Trial<'a> {
 }
 
 /// Runs `stage` of frame `f` (drivers already loaded).
-fn run_stage(t: &Trial, ws: &mut Workspace, f: usize, stage: Stage, path: Path_) {
+fn run_stage(t: &Trial, ws: &mut Workspace, f: usize, stage: Stage, path: Mechanics) {
     let na = t.model.n_actuators();
     match (stage, path) {
-        (Stage::Kinematics, Path_::Tree) => kinematics::analyse(t.model, ws).expect("kinematics"),
-        (Stage::Kinematics, Path_::Dense) => {
+        (Stage::Kinematics, Mechanics::Tree) => {
+            kinematics::analyse(t.model, ws).expect("kinematics")
+        }
+        (Stage::Kinematics, Mechanics::Dense) => {
             kinematics::analyse_dense(t.model, ws).expect("kinematics")
         }
         (Stage::Equilibrium, _) => equilibrium::right_hand_side(t.model, t.loads.frame(f), ws),
-        (Stage::Resultant, Path_::Tree) => reactions::resultant(ws),
-        (Stage::Resultant, Path_::Dense) => reactions::resultant_dense(ws),
+        (Stage::Resultant, Mechanics::Tree) => reactions::resultant(ws),
+        (Stage::Resultant, Mechanics::Dense) => reactions::resultant_dense(ws),
         (Stage::MuscleColumns, _) => muscles::columns(t.model, ws),
-        (Stage::Reduction, Path_::Tree) => reduce::reduce(t.model, ws).expect("reduction"),
-        (Stage::Reduction, Path_::Dense) => reduce::reduce_dense(t.model, ws).expect("reduction"),
+        (Stage::Reduction, Mechanics::Tree) => reduce::reduce(t.model, ws).expect("reduction"),
+        (Stage::Reduction, Mechanics::Dense) => {
+            reduce::reduce_dense(t.model, ws).expect("reduction")
+        }
         (Stage::Reactions, _) => {
             let forces = &t.forces[f * na..(f + 1) * na];
             match path {
-                Path_::Tree => reduce::reactions(ws, forces),
-                Path_::Dense => reduce::reactions_dense(ws, forces),
+                Mechanics::Tree => reduce::reactions(ws, forces),
+                Mechanics::Dense => reduce::reactions_dense(ws, forces),
             }
             for k in 0..t.model.joints.len() {
                 std::hint::black_box(reactions::joint_load(t.model, ws, k));
@@ -133,7 +140,7 @@ fn run_stage(t: &Trial, ws: &mut Workspace, f: usize, stage: Stage, path: Path_)
 fn bench_stages(group: &mut BenchmarkGroup<'_, criterion::measurement::WallTime>, t: &Trial) {
     let mut ws = Workspace::new(t.model);
     for (stage, name) in STAGES {
-        for (path, label) in [(Path_::Tree, "tree"), (Path_::Dense, "dense")] {
+        for (path, label) in [(Mechanics::Tree, "tree"), (Mechanics::Dense, "dense")] {
             group.bench_function(format!("{name}, {label}"), |b| {
                 b.iter_custom(|iters| {
                     let mut total = Duration::ZERO;

@@ -56,9 +56,7 @@ fn frames_allocate_nothing(
     l: &myoforce::loads::LoadTable,
 ) {
     let mut ws = Workspace::new(model);
-    let forces: Vec<f64> = (0..model.n_actuators())
-        .map(|a| 10.0 + a as f64)
-        .collect();
+    let forces: Vec<f64> = (0..model.n_actuators()).map(|a| 10.0 + a as f64).collect();
     let mut sink = 0.0;
     let n = count(|| {
         for f in 0..d.n_frames() {

@@ -157,7 +157,9 @@ fn joint_blocks(model: &Model, ws: &Workspace, k: usize) -> JointBlocks {
     w_child_inverse
         .fixed_view_mut::<3, 3>(0, 3)
         .copy_from(&a_f_t.transpose());
-    w_child_inverse.fixed_view_mut::<3, 3>(3, 0).copy_from(&r_cf);
+    w_child_inverse
+        .fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&r_cf);
     let mut w_parent = Matrix6::zeros();
     if j.parent.is_some() {
         let r_fp = r_pf.transpose();
@@ -251,11 +253,15 @@ fn assemble(model: &Model, ws: &mut Workspace) -> Result<(), KinematicsError> {
         let c = j.child;
         debug_assert_eq!(c, k, "body k is the child of joint k");
         let d = e * blocks.w_child;
-        ws.jacobian.fixed_view_mut::<6, 6>(6 * k, 6 * c).copy_from(&d);
+        ws.jacobian
+            .fixed_view_mut::<6, 6>(6 * k, 6 * c)
+            .copy_from(&d);
         ws.tree.child_block[k] = d;
         if let Some(p) = j.parent {
             let o = e * blocks.w_parent;
-            ws.jacobian.fixed_view_mut::<6, 6>(6 * k, 6 * p).copy_from(&o);
+            ws.jacobian
+                .fixed_view_mut::<6, 6>(6 * k, 6 * p)
+                .copy_from(&o);
             ws.tree.parent_block[k] = o;
         }
         // E^{-1} = [S N]: the subspace, then the kinematic rows transposed

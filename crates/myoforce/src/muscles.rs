@@ -22,7 +22,8 @@ use nalgebra::{DMatrix, Vector3};
 /// Jacobian (row_c . v = q_dot_c) that is the column term (dl/dq_c) row_c^T.
 pub fn columns(model: &Model, ws: &mut Workspace) {
     let nm = model.muscles.len();
-    ws.actuator_columns.fill(0.0);
+    // one memset (nalgebra's fill writes element by element)
+    ws.actuator_columns.as_mut_slice().fill(0.0);
     for (m, muscle) in model.muscles.iter().enumerate() {
         let mut length = 0.0;
         let wraps = model.muscle_wraps.get(m).map_or(&[][..], |w| &w[..]);
@@ -195,7 +196,13 @@ fn segment(
             let c = mc.coordinate;
             let dl_dq = sign * ub[k] * mc.function.eval2(ws.q[c])[1];
             if dl_dq != 0.0 {
-                add_row(&mut ws.actuator_columns, m, &ws.tree, ws.driver_row[c], dl_dq);
+                add_row(
+                    &mut ws.actuator_columns,
+                    m,
+                    &ws.tree,
+                    ws.driver_row[c],
+                    dl_dq,
+                );
             }
         }
     }

@@ -400,7 +400,10 @@ fn tree_mechanics_agree_with_the_dense_references() {
             worst.worst(&a);
         }
         println!("seed {seed}: {worst:?}");
-        assert!(tree.dropped_rows.len() >= 3, "the tree has balanced coordinates");
+        assert!(
+            tree.dropped_rows.len() >= 3,
+            "the tree has balanced coordinates"
+        );
         worst.assert_below(1e-10, &format!("random tree {seed}"));
     }
 }

@@ -65,7 +65,10 @@ impl Agreement {
             ("reactions", self.reactions),
             ("joint loads", self.joint_loads),
         ] {
-            assert!(v < tol, "{what}: {name} differs by {v:.2e} (relative), more than {tol:.0e}");
+            assert!(
+                v < tol,
+                "{what}: {name} differs by {v:.2e} (relative), more than {tol:.0e}"
+            );
         }
     }
 }
