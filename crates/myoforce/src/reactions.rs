@@ -86,10 +86,23 @@ pub fn generalized_force(ws: &Workspace, c: usize) -> f64 {
     -ws.lambda[ws.driver_row[c]]
 }
 
-/// Euclidean norm of the residual [Phi_r Phi_pi']^T lambda - d, in force and moment rows.
+/// Euclidean norm of the residual [Phi_r Phi_pi']^T lambda - d, in force and moment rows,
+/// with the Jacobian's blocks along the tree (joint k's rows act on its child and its parent).
 pub fn equilibrium_residual(ws: &mut Workspace) -> (f64, f64) {
     ws.scratch.copy_from(&ws.d);
-    ws.scratch.gemv_tr(1.0, &ws.jacobian, &ws.lambda, -1.0);
+    ws.scratch.neg_mut();
+    let tree = &ws.tree;
+    for k in 0..tree.parent.len() {
+        let lambda = ws.lambda.fixed_rows::<6>(6 * k);
+        let child = tree.child_block[k].tr_mul(&lambda);
+        let mut rc = ws.scratch.fixed_rows_mut::<6>(6 * k);
+        rc += child;
+        if let Some(p) = tree.parent[k] {
+            let parent = tree.parent_block[k].tr_mul(&lambda);
+            let mut rp = ws.scratch.fixed_rows_mut::<6>(6 * p);
+            rp += parent;
+        }
+    }
     let (mut ef, mut em) = (0.0, 0.0);
     for i in 0..ws.n_bodies {
         ef += ws.scratch.fixed_rows::<3>(6 * i).norm_squared();

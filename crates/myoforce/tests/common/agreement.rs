@@ -22,6 +22,8 @@ pub struct Agreement {
     pub velocity: f64,
     pub acceleration: f64,
     pub resultant: f64,
+    /// the equilibrium residual norms over the tree against the dense J^T lambda - d
+    pub residual: f64,
     /// |J Z^T - unit driver rows| / |J| |Z|
     pub basis_annihilates: f64,
     /// |Z - Z Q2 Q2^T| / |Z|
@@ -43,6 +45,7 @@ impl Agreement {
         self.velocity = self.velocity.max(o.velocity);
         self.acceleration = self.acceleration.max(o.acceleration);
         self.resultant = self.resultant.max(o.resultant);
+        self.residual = self.residual.max(o.residual);
         self.basis_annihilates = self.basis_annihilates.max(o.basis_annihilates);
         self.basis_span = self.basis_span.max(o.basis_span);
         self.forces = self.forces.max(o.forces);
@@ -59,6 +62,7 @@ impl Agreement {
             ("velocity", self.velocity),
             ("acceleration", self.acceleration),
             ("resultant reactions", self.resultant),
+            ("equilibrium residual", self.residual),
             ("J Z^T = unit driver rows", self.basis_annihilates),
             ("Z in the span of Q2^T", self.basis_span),
             ("least-norm forces", self.forces),
@@ -117,6 +121,21 @@ pub fn compare_frame(
     reactions::resultant(tree);
     reactions::resultant_dense(dense);
     out.resultant = rel(&tree.lambda, &dense.lambda);
+    // the residual over the tree against the dense product, at multipliers that do not solve
+    // the equations (so that it is not rounding noise)
+    let solved = tree.lambda.clone();
+    for (i, v) in tree.lambda.iter_mut().enumerate() {
+        *v += 0.1 * (1.0 + v.abs()) * ((i as f64) * 0.7).sin();
+    }
+    let r = tree.jacobian.tr_mul(&tree.lambda) - &tree.d;
+    let (ef, em) = reactions::equilibrium_residual(tree);
+    let (mut df, mut dm) = (0.0, 0.0);
+    for i in 0..model.n_bodies() {
+        df += r.fixed_rows::<3>(6 * i).norm_squared();
+        dm += r.fixed_rows::<3>(6 * i + 3).norm_squared();
+    }
+    out.residual = ((ef - df.sqrt()).abs() / df.sqrt()).max((em - dm.sqrt()).abs() / dm.sqrt());
+    tree.lambda.copy_from(&solved);
     muscles::columns(model, tree);
     muscles::columns(model, dense);
     reduce::reduce(model, tree).expect("tree reduction");
