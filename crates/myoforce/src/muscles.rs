@@ -7,6 +7,7 @@
 //! tension then applies minus that column to the bodies. A reserve actuator's column is minus
 //! the Jacobian row of its coordinate's driver: it applies a generalized force to the coordinate.
 
+use crate::kinematics::TreeJacobian;
 use crate::model::Model;
 use crate::muscle::{PathPoint, ReserveKind};
 use crate::workspace::Workspace;
@@ -21,36 +22,47 @@ use nalgebra::{DMatrix, Vector3};
 /// Jacobian (row_c . v = q_dot_c) that is the column term (dl/dq_c) row_c^T.
 pub fn columns(model: &Model, ws: &mut Workspace) {
     let nm = model.muscles.len();
-    ws.actuator_columns.fill(0.0);
+    // one memset (nalgebra's fill writes element by element)
+    ws.actuator_columns.as_mut_slice().fill(0.0);
     for (m, muscle) in model.muscles.iter().enumerate() {
         let mut length = 0.0;
         let wraps = model.muscle_wraps.get(m).map_or(&[][..], |w| &w[..]);
         if !wraps.is_empty() {
             // wrapped paths: tangent points are fixed points of the wrap object's body (the
             // envelope theorem, crate::wrap); the surface arcs only add length
+            let mut scratch = std::mem::take(&mut ws.wrap_scratch);
             for strand in &muscle.strands {
-                let path = crate::wrap::wrapped_path(model, ws, wraps, strand);
-                for w in path.windows(2) {
-                    if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
-                        length += w[1].arc;
-                    } else {
-                        length += segment(model, ws, m, &w[0].point, &w[1].point);
+                crate::wrap::wrapped_path_into(model, ws, wraps, strand, &mut scratch);
+                let mut prev = None;
+                for (k, w) in scratch.path.iter().enumerate() {
+                    let q = w.path_point(strand);
+                    let at_q = point(model, ws, q);
+                    if let Some((p, at_p)) = prev {
+                        let w0 = &scratch.path[k - 1];
+                        if w0.wrap.is_some() && w0.wrap == w.wrap {
+                            length += w.arc;
+                        } else {
+                            length += segment(ws, m, p, at_p, q, at_q);
+                        }
                     }
+                    prev = Some((q, at_q));
                 }
             }
+            ws.wrap_scratch = scratch;
             ws.muscle_length[m] = length;
             continue;
         }
         for strand in &muscle.strands {
-            let mut prev: Option<&PathPoint> = None;
+            let mut prev: Option<(&PathPoint, _)> = None;
             for q in strand {
                 if !q.is_active(&ws.q) {
                     continue;
                 }
-                if let Some(p) = prev {
-                    length += segment(model, ws, m, p, q);
+                let at_q = point(model, ws, q);
+                if let Some((p, at_p)) = prev {
+                    length += segment(ws, m, p, at_p, q, at_q);
                 }
-                prev = Some(q);
+                prev = Some((q, at_q));
             }
         }
         ws.muscle_length[m] = length;
@@ -59,10 +71,7 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
         match reserve.kind {
             ReserveKind::Coordinate(c) => {
                 let row = ws.driver_row[c];
-                let mut col = ws.actuator_columns.column_mut(nm + r);
-                for k in 0..col.len() {
-                    col[k] = -ws.jacobian[(row, k)];
-                }
+                add_row(&mut ws.actuator_columns, nm + r, &ws.tree, row, -1.0);
             }
             _ => {
                 let mut loads = [(0, Vector3::zeros(), Vector3::zeros()); 2];
@@ -140,10 +149,16 @@ pub fn reserve_body_loads(
     out.into_iter().flatten()
 }
 
-/// Adds the segment P -> Q to muscle `m`'s column; returns its length.
-fn segment(model: &Model, ws: &mut Workspace, m: usize, p: &PathPoint, q: &PathPoint) -> f64 {
-    let (pg, sp) = point(model, ws, p);
-    let (qg, sq) = point(model, ws, q);
+/// Adds the segment P -> Q to muscle `m`'s column; returns its length. `at_p`, `at_q`: the
+/// points in ground and their offsets from the mass centre ([`point`]).
+fn segment(
+    ws: &mut Workspace,
+    m: usize,
+    p: &PathPoint,
+    (pg, sp): (Vector3<f64>, Vector3<f64>),
+    q: &PathPoint,
+    (qg, sq): (Vector3<f64>, Vector3<f64>),
+) -> f64 {
     let delta = qg - pg;
     let l = delta.norm();
     if l == 0.0 {
@@ -184,7 +199,7 @@ fn segment(model: &Model, ws: &mut Workspace, m: usize, p: &PathPoint, q: &PathP
                 add_row(
                     &mut ws.actuator_columns,
                     m,
-                    &ws.jacobian,
+                    &ws.tree,
                     ws.driver_row[c],
                     dl_dq,
                 );
@@ -194,12 +209,19 @@ fn segment(model: &Model, ws: &mut Workspace, m: usize, p: &PathPoint, q: &PathP
     l
 }
 
-/// column m of `cols` += s * row `row` of `jacobian`
+/// column m of `cols` += s * row `row` of the constraint Jacobian, whose only nonzero blocks
+/// are those of the joint's child and parent ([`crate::kinematics::TreeJacobian`])
 #[inline]
-fn add_row(cols: &mut DMatrix<f64>, m: usize, jacobian: &DMatrix<f64>, row: usize, s: f64) {
+fn add_row(cols: &mut DMatrix<f64>, m: usize, tree: &TreeJacobian, row: usize, s: f64) {
+    let (k, local) = (row / 6, row % 6);
     let mut col = cols.column_mut(m);
-    for k in 0..col.len() {
-        col[k] += s * jacobian[(row, k)];
+    for i in 0..6 {
+        col[6 * k + i] += s * tree.child_block[k][(local, i)];
+    }
+    if let Some(p) = tree.parent[k] {
+        for i in 0..6 {
+            col[6 * p + i] += s * tree.parent_block[k][(local, i)];
+        }
     }
 }
 
@@ -218,13 +240,13 @@ pub(crate) fn point(model: &Model, ws: &Workspace, p: &PathPoint) -> (Vector3<f6
 }
 
 /// Moment arm of every actuator about coordinate `c` (m, or dimensionless for a translation):
-/// -dl/dq_c, the generalized force of a unit tension on the coordinate. Uses one solve with
-/// the velocity analysis's factors.
+/// -dl/dq_c, the generalized force of a unit tension on the coordinate. Uses one solve over
+/// the tree with the velocity analysis's blocks.
 pub fn moment_arms(ws: &mut Workspace, c: usize, out: &mut [f64]) {
     // body velocities for a unit speed of coordinate c, all other drivers still
     ws.scratch.fill(0.0);
     ws.scratch[ws.driver_row[c]] = 1.0;
-    crate::dense::lu_solve(&ws.lu, &ws.lu_pivots, &mut ws.scratch);
+    ws.tree.solve(&mut ws.scratch);
     for (a, o) in out.iter_mut().enumerate() {
         *o = -ws.actuator_columns.column(a).dot(&ws.scratch);
     }

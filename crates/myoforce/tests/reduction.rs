@@ -9,7 +9,7 @@ use common::{random_paths, random_tree_builder, set_motion, Lcg};
 use myoforce::function::Function;
 use myoforce::model::{BalancedBy, Model};
 use myoforce::muscle::{ConditionSpec, MovingSpec, MuscleSpec, PathPointSpec};
-use myoforce::{dense, equilibrium, kinematics, muscles, reactions, reduce, Workspace};
+use myoforce::{equilibrium, kinematics, muscles, reactions, reduce, Workspace};
 use nalgebra::{DMatrix, DVector};
 
 fn model_with_muscles(seed: u64) -> Model {
@@ -297,7 +297,7 @@ fn reduced_equations(model: Model) {
         let f = DVector::from_fn(na, |_, _| rng.uniform(0.0, 500.0));
         let mut lambda = ws.d.clone_owned();
         lambda.gemv(-1.0, &ws.actuator_columns, &f, 1.0);
-        dense::lu_solve_transpose(&ws.lu, &ws.lu_pivots, &mut lambda);
+        ws.tree.solve_transpose(&mut lambda);
         let rf = &arms * &f;
         for (r, &c) in balanced.iter().enumerate() {
             let unbalanced = -lambda[ws.driver_row[c]];
@@ -326,7 +326,7 @@ fn reduced_equations(model: Model) {
             .collect();
         let mut lambda = ws.d.clone_owned();
         lambda.gemv(-1.0, &ws.actuator_columns, &f, 1.0);
-        dense::lu_solve_transpose(&ws.lu, &ws.lu_pivots, &mut lambda);
+        ws.tree.solve_transpose(&mut lambda);
         for &c in &balanced {
             assert!(
                 lambda[ws.driver_row[c]].abs()
@@ -379,5 +379,31 @@ fn internal_loads_cancel(model: Model) {
         let scale = 1.0 + f1.norm() + m1.norm();
         assert!((f1 + f2).norm() < 1e-9 * scale, "body {b}: {f1} + {f2}");
         assert!((m1 + m2).norm() < 1e-9 * scale, "body {b}: {m1} + {m2}");
+    }
+}
+
+/// The tree-structured kinematics, reduction and reactions agree with the dense LU and QR
+/// references on the random tree of every joint type (with muscles, moving and conditional
+/// points and reserves), frame after frame: velocities, accelerations, resultant
+/// multipliers, the reduced system (its least-norm solution) and the reactions of Eqn 2.27.
+#[test]
+fn tree_mechanics_agree_with_the_dense_references() {
+    for (seed, points) in [(11, false), (31, true)] {
+        let model = model_with_muscles_and_points(seed, points);
+        let paths = random_paths(&model, seed + 2);
+        let mut tree = Workspace::new(&model);
+        let mut dense = Workspace::new(&model);
+        let mut worst = common::agreement::Agreement::default();
+        for k in 0..25 {
+            set_motion(&mut tree, &paths, 0.09 * k as f64);
+            let a = common::agreement::compare_frame(&model, &[], &mut tree, &mut dense, false);
+            worst.worst(&a);
+        }
+        println!("seed {seed}: {worst:?}");
+        assert!(
+            tree.dropped_rows.len() >= 3,
+            "the tree has balanced coordinates"
+        );
+        worst.assert_below(1e-10, &format!("random tree {seed}"));
     }
 }
