@@ -25,6 +25,7 @@ pub mod optimization;
 pub mod reactions;
 pub mod recruit;
 pub mod reduce;
+pub mod scaling;
 pub mod signal;
 pub mod workspace;
 pub mod wrap;
