@@ -3,7 +3,7 @@
 //! moves joint centres, muscle points and mass centres with the map and scales PCSA by mass.
 
 use approx::assert_relative_eq;
-use myoforce::model::{BodySpec, Frame, JointKindSpec, JointSpec, ModelBuilder};
+use myoforce::model::{BodySpec, CoordinateSpec, Frame, JointKindSpec, JointSpec, ModelBuilder};
 use myoforce::muscle::{MuscleSpec, PathPointSpec};
 use myoforce::scaling::{scale_model, AffineMap, NormalScale, ScalingSpec, SegmentScaling};
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -79,6 +79,7 @@ fn two_segment_model() -> ModelBuilder {
     let mut b = ModelBuilder::new("generic");
     b.body_mass = Some(80.0);
     b.pcsa_scale = 1.0;
+    b.sigma_max = Some(6.1e5);
     b.body(BodySpec {
         name: "thigh".into(),
         mass: 8.0,
@@ -91,6 +92,12 @@ fn two_segment_model() -> ModelBuilder {
         mass_center: [0.0, 0.0, -0.18],
         inertia: [0.05, 0.05, 0.006, 0.0, 0.0, 0.0],
     });
+    let coords = |j: &str| {
+        ["x", "y", "z"]
+            .iter()
+            .map(|a| CoordinateSpec::new(&format!("{j}_{a}")))
+            .collect::<Vec<_>>()
+    };
     b.joint(JointSpec {
         name: "hip".into(),
         parent: "ground".into(),
@@ -100,7 +107,7 @@ fn two_segment_model() -> ModelBuilder {
         kind: JointKindSpec::Spherical {
             axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
         },
-        coordinates: vec![],
+        coordinates: coords("hip"),
     });
     b.joint(JointSpec {
         name: "knee".into(),
@@ -111,7 +118,7 @@ fn two_segment_model() -> ModelBuilder {
         kind: JointKindSpec::Spherical {
             axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
         },
-        coordinates: vec![],
+        coordinates: coords("knee"),
     });
     b.muscle(MuscleSpec {
         name: "vastus".into(),
