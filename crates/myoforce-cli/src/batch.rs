@@ -94,7 +94,7 @@ struct BatchSummary {
 }
 
 /// A value of a clap value enum by its command-line name.
-fn value<T: ValueEnum>(key: &str, s: &str) -> Result<T> {
+pub(crate) fn value<T: ValueEnum>(key: &str, s: &str) -> Result<T> {
     T::from_str(s, true).map_err(|_| {
         let names: Vec<String> = T::value_variants()
             .iter()
@@ -105,7 +105,7 @@ fn value<T: ValueEnum>(key: &str, s: &str) -> Result<T> {
 }
 
 /// The trial's options: its entry over the defaults, paths resolved against `dir`.
-fn trial_options(
+pub(crate) fn trial_options(
     defaults: &toml::Table,
     trial: &toml::Table,
     dir: &Path,
@@ -117,7 +117,7 @@ fn trial_options(
     }
     let e = TrialEntry::deserialize(toml::Value::Table(t)).map_err(|e| anyhow::anyhow!("{e}"))?;
     let path = |p: PathBuf| dir.join(p);
-    let model = if e.model.starts_with("builtin:") {
+    let model = if e.model.starts_with("builtin:") || e.model.starts_with("scaled:") {
         e.model
     } else {
         dir.join(&e.model).display().to_string()
@@ -226,7 +226,7 @@ fn read_manifest(path: &Path, out: &Path) -> Result<Vec<(String, TrialOptions)>>
 
 /// The files `run` writes; a trial's old ones are removed first, so that a failed trial
 /// leaves none from an earlier batch.
-const RESULT_FILES: [&str; 7] = [
+pub(crate) const RESULT_FILES: [&str; 7] = [
     "activations.sto",
     "forces.sto",
     "joint_reactions.sto",
@@ -236,7 +236,7 @@ const RESULT_FILES: [&str; 7] = [
     "summary.json",
 ];
 
-fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
         s.to_string()
     } else if let Some(s) = p.downcast_ref::<String>() {

@@ -2,6 +2,7 @@
 
 mod batch;
 mod inputs;
+mod study;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -96,6 +97,22 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// A study (dissertation chapter 3): models x trials x variations (criteria, x_s, ground
+    /// reaction forces, muscle points, PCSA, sigma_max), run in parallel and resumably, with
+    /// discrepancy measures, tables and a report (see README.md, Studies)
+    Study {
+        /// the study file (.toml); or --builtin
+        spec: Option<PathBuf>,
+        /// a built-in study instead of a file
+        #[arg(long, value_parser = ["chapter3", "gait2392"])]
+        builtin: Option<String>,
+        /// runs at once (default: one per core)
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// output folder (default: out/study/<study name>)
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Many independent trials (`run` each) from a manifest, in parallel; one results folder
     /// per trial and batch_summary.json (see README.md, Commands)
     Batch {
@@ -111,6 +128,7 @@ enum Command {
 }
 
 /// One trial: what `run` takes, and what a `[[trial]]` of a batch manifest gives.
+#[derive(Clone)]
 struct TrialOptions {
     /// a model file, or builtin:SUBJECT
     model: String,
@@ -126,6 +144,8 @@ struct TrialOptions {
 struct TrialOutcome {
     n_frames: usize,
     n_solved: usize,
+    /// CPU time of the recruitment over all frames (the solving thread's own time, s)
+    cpu_seconds: f64,
     /// what `run` prints: frames solved, residuals, peak contact forces, unsolved frames
     report: String,
 }
@@ -151,7 +171,7 @@ enum DerivativeArg {
     Central,
 }
 
-#[derive(Args)]
+#[derive(Args, Clone)]
 struct DriverArgs {
     /// first time analysed (s)
     #[arg(long)]
@@ -199,7 +219,7 @@ enum ScalingArg {
     Symmetric,
 }
 
-#[derive(Args)]
+#[derive(Args, Clone)]
 struct RecruitArgs {
     /// linear, quadratic, polynomial:P, soft-saturation:P, minmax or minmax:EPS
     #[arg(long, default_value = "quadratic")]
@@ -382,6 +402,12 @@ fn run(cli: Cli) -> Result<()> {
             recruit,
         }),
         Command::Convert { model, out } => convert(&model, &out),
+        Command::Study {
+            spec,
+            builtin,
+            jobs,
+            out,
+        } => study::run(spec.as_deref(), builtin.as_deref(), out.as_deref(), jobs),
         Command::Batch {
             manifest,
             jobs,
@@ -418,8 +444,21 @@ fn run_and_report(t: &TrialOptions) -> Result<()> {
     outcome.check(&t.out)
 }
 
-/// A model from a file, or a built-in one (`builtin:SUBJECT`, whose subject is returned too).
+/// A model from a file, or a built-in one (`builtin:SUBJECT`, or `scaled:SUBJECT` for the
+/// generic subject scaled to SUBJECT, see [`builtin::scaled_lower_limb`]; the subject is
+/// returned too).
 fn load_model_input(model: &str) -> Result<(inputs::ModelInput, Option<String>)> {
+    if let Some(subject) = model.strip_prefix("scaled:") {
+        return Ok((
+            inputs::ModelInput {
+                builder: builtin::scaled_lower_limb(subject)?,
+                source: PathBuf::from(model),
+                osim: None,
+                opensim_loads: Vec::new(),
+            },
+            Some(subject.to_string()),
+        ));
+    }
     Ok(match model.strip_prefix("builtin:") {
         Some(subject) => (
             inputs::ModelInput {
@@ -439,6 +478,16 @@ fn load_model_input(model: &str) -> Result<(inputs::ModelInput, Option<String>)>
 /// the outcome. A trial whose frames all fail is an outcome, not an error (see
 /// [`TrialOutcome::check`]).
 fn run_trial(t: &TrialOptions) -> Result<TrialOutcome> {
+    run_trial_with(t, &|_| Ok(()))
+}
+
+/// A model edit applied to the assembled inputs (model, external loads, actuators) before the
+/// model is built: how a study varies a trial.
+type ModelEdit<'a> = &'a (dyn Fn(&mut myoforce::ModelBuilder) -> Result<()> + Sync);
+
+/// [`run_trial`] on a modified copy of the trial's model: `edit` changes the assembled
+/// builder before it is built.
+fn run_trial_with(t: &TrialOptions, edit: ModelEdit) -> Result<TrialOutcome> {
     let (mut input, builtin_subject) = load_model_input(&t.model)?;
     if let Some(path) = &t.external_loads {
         inputs::add_external_loads(&mut input, path)?;
@@ -446,6 +495,7 @@ fn run_trial(t: &TrialOptions) -> Result<TrialOutcome> {
     for path in &t.actuators {
         inputs::add_actuators(&mut input, path)?;
     }
+    edit(&mut input.builder)?;
     let m = model_toml::build(&input.builder, &input.source)?;
     let (table, name, degrees) = match &t.motion {
         Some(p) => {
@@ -474,6 +524,34 @@ fn run_trial(t: &TrialOptions) -> Result<TrialOutcome> {
     let shift = t.recruit.shift(&m)?;
     let cuts = t.recruit.cuts(&m)?;
     recruitment_job(&m, &series, &opts, &settings, &shift, &cuts, &t.out, &name)
+}
+
+/// The summed magnitude of the named external loads (all when `names` is empty) at `times`
+/// (N), from the trial's assembled model after `edit`: where a trial's foot is on the ground.
+fn trial_load_magnitude(
+    t: &TrialOptions,
+    edit: ModelEdit,
+    names: &[String],
+    times: &[f64],
+) -> Result<Vec<f64>> {
+    let (mut input, _) = load_model_input(&t.model)?;
+    if let Some(path) = &t.external_loads {
+        inputs::add_external_loads(&mut input, path)?;
+    }
+    edit(&mut input.builder)?;
+    let m = model_toml::build(&input.builder, &input.source)?;
+    let table = loads::sample(&m, times)?;
+    Ok((0..times.len())
+        .map(|f| {
+            table
+                .frame(f)
+                .iter()
+                .zip(&m.external_loads)
+                .filter(|(_, l)| names.is_empty() || names.contains(&l.name))
+                .map(|(s, _)| s.force.norm())
+                .sum()
+        })
+        .collect())
 }
 
 /// `convert`: the model in the TOML format; its external loads' data in `<out>_loads.sto`.
@@ -574,7 +652,9 @@ fn recruitment_job(
     let table = loads::sample(model, &d.times)?;
     let mut ws = Workspace::new(model);
     let planes: Vec<CuttingPlane> = cuts.iter().map(|c| c.1).collect();
+    let cpu_start = thread_cpu_seconds();
     let res = optimization::run_with_cuts(model, &d, &table, settings, shift, &planes, &mut ws);
+    let cpu_seconds = thread_cpu_seconds() - cpu_start;
     let elapsed = start.elapsed();
     results::write_recruitment(out, model, settings, &res)
         .with_context(|| format!("writing results into {}", out.display()))?;
@@ -657,8 +737,27 @@ fn recruitment_job(
     Ok(TrialOutcome {
         n_frames: nf,
         n_solved,
+        cpu_seconds,
         report,
     })
+}
+
+/// CPU time of the calling thread (s); the process's wall clock where there is no such clock.
+fn thread_cpu_seconds() -> f64 {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: clock_gettime only writes the timespec it is given.
+        if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } == 0 {
+            return ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9;
+        }
+    }
+    use std::sync::OnceLock;
+    static START: OnceLock<Instant> = OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64()
 }
 
 fn report(model: &Model, res: &InverseDynamicsResults, seconds: f64, out: &Path) {
@@ -696,4 +795,13 @@ fn report(model: &Model, res: &InverseDynamicsResults, seconds: f64, out: &Path)
         }
     }
     println!("results in {}", out.display());
+}
+
+/// The label of a design-variable choice, as summary.json writes it.
+fn results_design_label(d: DesignArg) -> &'static str {
+    match d {
+        DesignArg::Activation => "activation",
+        DesignArg::Force => "force",
+        DesignArg::Stress => "stress",
+    }
 }
