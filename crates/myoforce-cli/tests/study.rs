@@ -1,0 +1,385 @@
+//! `myoforce study`: the chapter-3 findings on the built-in study's numbers (not only its
+//! drawing), and resuming a killed study to the same results, byte for byte (but the timing
+//! fields: `solve_us` of each run's summary.json, `cpu_seconds` of run.json and
+//! study_summary.json, and the CPU-time table).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("myoforce-study-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The built-in chapter-3 study, run once for all tests here.
+fn chapter3() -> &'static Path {
+    static OUT: OnceLock<PathBuf> = OnceLock::new();
+    OUT.get_or_init(|| {
+        let out = temp_dir("chapter3");
+        let o = Command::new(env!("CARGO_BIN_EXE_myoforce"))
+            .args(["study", "--builtin", "chapter3", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "study failed:\n{}\n{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        out
+    })
+}
+
+/// A Storage file's columns by label.
+struct Sto {
+    labels: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Sto {
+    fn read(p: &Path) -> Sto {
+        let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        let mut lines = text.lines().skip_while(|l| *l != "endheader").skip(1);
+        let labels = lines.next().unwrap().split('\t').map(str::to_string).collect();
+        let rows = lines
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| l.split('\t').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        Sto { labels, rows }
+    }
+    fn col(&self, l: &str) -> Vec<f64> {
+        let i = self.labels.iter().position(|x| x == l).unwrap_or_else(|| panic!("no column {l}"));
+        self.rows.iter().map(|r| r[i]).collect()
+    }
+}
+
+const SUBJECTS: [&str; 4] = ["HSR", "PFL", "KWR", "IBL"];
+
+fn run_dir(subject: &str, run: &str) -> PathBuf {
+    chapter3().join("runs").join(subject).join("WN").join(run)
+}
+
+/// |hip contact force| per frame (BW).
+fn hip(subject: &str, run: &str) -> Vec<f64> {
+    let t = Sto::read(&run_dir(subject, run).join("joint_reactions_BW.sto"));
+    let c: Vec<Vec<f64>> = ["x", "y", "z"].iter().map(|a| t.col(&format!("hip_on_thigh_in_ground_f{a}"))).collect();
+    (0..c[0].len()).map(|f| (c[0][f].powi(2) + c[1][f].powi(2) + c[2][f].powi(2)).sqrt()).collect()
+}
+
+fn summary(subject: &str, run: &str) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(run_dir(subject, run).join("summary.json")).unwrap()).unwrap()
+}
+
+/// Stance frames of the demo gait: the vertical GRF of the built-in data above 0.05 BW.
+fn stance(subject: &str) -> Vec<bool> {
+    let grf = Sto::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../models/demo_grf_{subject}.mot")));
+    let s = summary(subject, "baseline");
+    let bw = s["body_weight_N"].as_f64().unwrap();
+    grf.col("ground_force_vz").iter().map(|f| *f > 0.05 * bw).collect()
+}
+
+/// Frames without any ground reaction force (swing).
+fn swing(subject: &str) -> Vec<bool> {
+    let grf = Sto::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../models/demo_grf_{subject}.mot")));
+    let c: Vec<Vec<f64>> = ["x", "y", "z"].iter().map(|a| grf.col(&format!("ground_force_v{a}"))).collect();
+    (0..c[0].len()).map(|f| c.iter().all(|v| v[f] == 0.0)).collect()
+}
+
+fn max(v: &[f64]) -> f64 {
+    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// 3.2: with the linear criterion as many muscles are active as there are degrees of freedom
+/// balanced by muscles (5), but where muscles saturate: muscles strictly between their bounds
+/// are at most the DOF (a basic solution of the LP), and exactly the DOF when none saturates.
+#[test]
+fn linear_criterion_activates_as_many_muscles_as_dof_but_at_saturation() {
+    for s in SUBJECTS {
+        for run in ["criteria/polynomial1_force", "criteria/polynomial1_activation"] {
+            let sum = summary(s, run);
+            let dof = sum["n_dof"].as_u64().unwrap() as usize;
+            assert_eq!(dof, 5);
+            let act = Sto::read(&run_dir(s, run).join("activations.sto"));
+            let muscles: Vec<String> = act.labels[1..47 + 1].to_vec();
+            let (mut plain, mut saturated) = (0, 0);
+            for (f, fr) in sum["frames"].as_array().unwrap().iter().enumerate() {
+                assert_eq!(fr["status"], "solved", "{s} {run} frame {f}");
+                let a: Vec<f64> = muscles.iter().map(|m| act.col(m)[f]).collect();
+                let at_max = a.iter().filter(|x| **x >= 1.0 - 1e-6).count();
+                let between = a.iter().filter(|x| **x > 1e-6 && **x < 1.0 - 1e-6).count();
+                let active = fr["active_muscles"].as_u64().unwrap() as usize;
+                assert!(between <= dof, "{s} {run} frame {f}: {between} muscles inside their bounds");
+                if at_max == 0 {
+                    assert_eq!(active, dof, "{s} {run} frame {f}: no saturation but {active} active");
+                    plain += 1;
+                } else {
+                    assert!(active > dof && active <= dof + at_max, "{s} {run} frame {f}: {active} active, {at_max} saturated");
+                    saturated += 1;
+                }
+            }
+            assert!(plain > 50, "{s} {run}: only {plain} frames without saturation ({saturated} with)");
+        }
+        // the non-linear criteria share the load among many more muscles (Fig 3.7)
+        let n = summary(s, "criteria/polynomial2_activation")["frames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["active_muscles"].as_u64().unwrap())
+            .max()
+            .unwrap();
+        assert!(n >= 20, "{s}: p = 2 activates at most {n} muscles");
+    }
+}
+
+/// 3.2: a larger exponent gives larger hip contact forces; min/max the largest (Fig 3.4).
+#[test]
+fn hip_contact_force_rises_with_p_and_minmax_is_highest() {
+    for s in SUBJECTS {
+        let p2 = max(&hip(s, "criteria/polynomial2_activation"));
+        let p3 = max(&hip(s, "criteria/polynomial3_activation"));
+        let mm = max(&hip(s, "criteria/minmax_activation"));
+        let all: Vec<f64> = ["polynomial1_force", "polynomial1_activation", "polynomial2_activation", "polynomial3_activation", "soft-saturation2_activation", "soft-saturation3_activation"]
+            .iter()
+            .map(|r| max(&hip(s, &format!("criteria/{r}"))))
+            .collect();
+        assert!(p3 > p2, "{s}: peak p = 3 {p3:.3} BW <= p = 2 {p2:.3} BW");
+        assert!(mm > max(&all), "{s}: min/max peak {mm:.3} BW is not the highest of {all:?}");
+        // and frame by frame over stance, on average
+        let h2 = hip(s, "criteria/polynomial2_activation");
+        let h3 = hip(s, "criteria/polynomial3_activation");
+        let st = stance(s);
+        let mean = |h: &[f64]| h.iter().zip(&st).filter(|x| *x.1).map(|x| x.0).sum::<f64>();
+        assert!(mean(&h3) > mean(&h2), "{s}: stance mean p = 3 not above p = 2");
+    }
+}
+
+/// 3.2: soft saturation differs little from the polynomial of the same p where activities are
+/// low (here every frame whose largest activity is below 0.3).
+#[test]
+fn soft_saturation_is_close_to_the_polynomial_where_activities_are_low() {
+    for s in SUBJECTS {
+        for p in [2, 3] {
+            let poly = hip(s, &format!("criteria/polynomial{p}_activation"));
+            let soft = hip(s, &format!("criteria/soft-saturation{p}_activation"));
+            let sum = summary(s, &format!("criteria/polynomial{p}_activation"));
+            let frames = sum["frames"].as_array().unwrap();
+            let mut n = 0;
+            for f in 0..poly.len() {
+                if frames[f]["max_activation"].as_f64().unwrap() < 0.3 {
+                    let rel = (soft[f] - poly[f]).abs() / poly[f];
+                    assert!(rel < 0.03, "{s} p = {p} frame {f}: soft saturation differs by {:.1} %", rel * 100.0);
+                    n += 1;
+                }
+            }
+            assert!(n > 20, "{s} p = {p}: only {n} frames with low activities");
+        }
+    }
+}
+
+/// 3.4: x_s > 0 raises the hip contact force and recruits more muscles (Figs 3.10, 3.14).
+#[test]
+fn shift_raises_hip_force_and_active_muscles() {
+    let values = ["0", "0.005", "0.01", "0.015", "0.02", "0.025", "0.03", "0.035"];
+    for s in SUBJECTS {
+        let peaks: Vec<f64> = values.iter().map(|v| max(&hip(s, &format!("shift/xs={v}")))).collect();
+        for k in 1..peaks.len() {
+            assert!(peaks[k] > peaks[k - 1], "{s}: peak hip force does not rise from x_s = {} to {}: {peaks:?}", values[k - 1], values[k]);
+        }
+        let active = |v: &str| -> f64 {
+            let f = summary(s, &format!("shift/xs={v}"))["frames"].as_array().unwrap().clone();
+            f.iter().map(|x| x["active_muscles"].as_f64().unwrap()).sum::<f64>() / f.len() as f64
+        };
+        assert!(active("0.02") > active("0") + 5.0, "{s}: mean active muscles {} at x_s = 0.02 vs {} at 0", active("0.02"), active("0"));
+        // the swing phase sees the larger relative rise (3.4)
+        let (h0, h2) = (hip(s, "shift/xs=0"), hip(s, "shift/xs=0.02"));
+        let st = stance(s);
+        let mean = |h: &[f64], want: bool| {
+            let v: Vec<f64> = h.iter().zip(&st).filter(|x| *x.1 == want).map(|x| *x.0).collect();
+            v.iter().sum::<f64>() / v.len() as f64
+        };
+        for phase in [true, false] {
+            assert!(mean(&h2, phase) > mean(&h0, phase), "{s}: x_s = 0.02 does not raise the mean hip force (stance: {phase})");
+        }
+        // the swing phase sees the larger relative rise (3.4)
+        let rise = |phase: bool| mean(&h2, phase) / mean(&h0, phase);
+        assert!(rise(false) > rise(true), "{s}: relative rise swing {} <= stance {}", rise(false), rise(true));
+    }
+}
+
+/// 3.5: the hip contact force is linear in the GRF magnitude (+-40 %) during stance
+/// (R^2 > 0.99 frame by frame) and unchanged in swing (Fig 3.16).
+#[test]
+fn hip_force_is_linear_in_grf_scaling_in_stance_and_unchanged_in_swing() {
+    let factors = [0.6, 0.8, 1.0, 1.2, 1.4];
+    for s in SUBJECTS {
+        let h: Vec<Vec<f64>> = ["0.6", "0.8", "1", "1.2", "1.4"].iter().map(|k| hip(s, &format!("grf_scale/grf_x{k}"))).collect();
+        let st = stance(s);
+        let grf_zero = swing(s);
+        let mx = factors.iter().sum::<f64>() / 5.0;
+        let (mut n_stance, mut n_swing) = (0, 0);
+        for f in 0..st.len() {
+            let y: Vec<f64> = h.iter().map(|v| v[f]).collect();
+            if st[f] {
+                let my = y.iter().sum::<f64>() / 5.0;
+                let sxy: f64 = factors.iter().zip(&y).map(|(x, y)| (x - mx) * (y - my)).sum();
+                let sxx: f64 = factors.iter().map(|x| (x - mx).powi(2)).sum();
+                let syy: f64 = y.iter().map(|y| (y - my).powi(2)).sum();
+                let r2 = sxy * sxy / (sxx * syy);
+                assert!(r2 > 0.99, "{s} frame {f}: R^2 = {r2:.4} of the hip force over the GRF scaling {y:?}");
+                assert!(sxy > 0.0, "{s} frame {f}: hip force falls with the GRF");
+                n_stance += 1;
+            } else {
+                if grf_zero[f] {
+                    for k in 0..5 {
+                        assert!((h[k][f] - h[2][f]).abs() < 1e-6, "{s} swing frame {f}: factor {} changes the hip force {} -> {}", factors[k], h[2][f], h[k][f]);
+                    }
+                    n_swing += 1;
+                }
+            }
+        }
+        assert!(n_stance > 100 && n_swing > 60, "{s}: {n_stance} stance, {n_swing} swing frames");
+    }
+}
+
+/// The study's tables hold what they say: Tab 3.2 of the criteria against the baseline is
+/// zero for the baseline's own row, Tab 3.3 has the seven rows, and study_summary.json every
+/// run.
+#[test]
+fn tables_and_summary() {
+    let out = chapter3();
+    let t32 = std::fs::read_to_string(out.join("tables/tab3_2_criteria.csv")).unwrap();
+    let rows: Vec<&str> = t32.lines().collect();
+    assert_eq!(rows[0], "criterion,design,HSR,PFL,KWR,IBL");
+    assert_eq!(rows.len(), 8);
+    assert!(rows[3].starts_with("polynomial:2,activation,0.000000,0.000000,0.000000,0.000000"), "{}", rows[3]);
+    let t33 = std::fs::read_to_string(out.join("tables/tab3_3_cpu_time_criteria.csv")).unwrap();
+    assert_eq!(t33.lines().count(), 8);
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("study_summary.json")).unwrap()).unwrap();
+    assert_eq!(s["n_runs"], 4 * 37);
+    assert_eq!(s["n_failed"], 0);
+    for r in s["runs"].as_array().unwrap() {
+        assert_eq!(r["frames_solved"], 201, "{}", r["id"]);
+    }
+}
+
+// ---- resuming ------------------------------------------------------------------------
+
+fn files(dir: &Path) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                v.push(p.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+fn without(v: &mut serde_json::Value, keys: &[&str]) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, x) in m.iter_mut() {
+                if keys.contains(&k.as_str()) {
+                    *x = serde_json::Value::Null;
+                } else {
+                    without(x, keys);
+                }
+            }
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(|x| without(x, keys)),
+        _ => {}
+    }
+}
+
+/// A file's content with the timing fields blanked.
+fn comparable(p: &Path) -> Vec<u8> {
+    let bytes = std::fs::read(p).unwrap();
+    if p.extension().is_some_and(|e| e == "json") {
+        let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+        // run.json records the byte sizes of the files, and summary.json's size changes with its
+        // timings
+        without(&mut v, &["solve_us", "cpu_seconds", "files"]);
+        serde_json::to_vec(&v).unwrap()
+    } else {
+        bytes
+    }
+}
+
+const RESUME_STUDY: &str = r#"
+title = "resume"
+models = ["KWR", "HSR"]
+[baseline]
+criterion = "minmax"
+step = 2
+[[trial]]
+name = "WN"
+[[variation]]
+kind = "shift"
+name = "shift"
+values = [0.0, 0.01, 0.02]
+[[variation]]
+kind = "grf_scale"
+name = "grf"
+factors = [0.8, 1.2]
+"#;
+
+#[test]
+fn a_killed_study_resumes_to_the_same_results() {
+    let dir = temp_dir("resume");
+    let spec = dir.join("resume.toml");
+    std::fs::write(&spec, RESUME_STUDY).unwrap();
+    let study = |out: &Path| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_myoforce"));
+        c.arg("study").arg(&spec).args(["--jobs", "1", "--out"]).arg(out);
+        c
+    };
+    let whole = dir.join("whole");
+    let o = study(&whole).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let n_runs = 2 * 6;
+    let finished = |out: &Path| files(out).iter().filter(|p| p.ends_with("run.json")).count();
+    assert_eq!(finished(&whole), n_runs);
+
+    // start again in a fresh folder, kill it once some runs have finished
+    let part = dir.join("part");
+    let mut child = study(&part).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).spawn().unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        if part.exists() && finished(&part) >= 3 {
+            break;
+        }
+        if let Some(s) = child.try_wait().unwrap() {
+            panic!("the study ended ({s}) before it could be killed; make it longer");
+        }
+        assert!(start.elapsed().as_secs() < 120, "no runs finished");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let n_before = finished(&part);
+    assert!(n_before < n_runs, "all runs finished before the kill");
+    assert!(!part.join("study_summary.json").exists());
+    let o = study(&part).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("{n_before} of {n_runs} runs already finished")), "{err}");
+
+    let (a, b) = (files(&whole), files(&part));
+    assert_eq!(a, b);
+    for f in &a {
+        if f.to_string_lossy().contains("cpu_time") {
+            continue;
+        }
+        assert!(comparable(&whole.join(f)) == comparable(&part.join(f)), "{} differs", f.display());
+    }
+}
