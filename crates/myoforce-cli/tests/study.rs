@@ -44,7 +44,12 @@ impl Sto {
     fn read(p: &Path) -> Sto {
         let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         let mut lines = text.lines().skip_while(|l| *l != "endheader").skip(1);
-        let labels = lines.next().unwrap().split('\t').map(str::to_string).collect();
+        let labels = lines
+            .next()
+            .unwrap()
+            .split('\t')
+            .map(str::to_string)
+            .collect();
         let rows = lines
             .filter(|l| !l.trim().is_empty())
             .map(|l| l.split('\t').map(|x| x.parse().unwrap()).collect())
@@ -52,7 +57,11 @@ impl Sto {
         Sto { labels, rows }
     }
     fn col(&self, l: &str) -> Vec<f64> {
-        let i = self.labels.iter().position(|x| x == l).unwrap_or_else(|| panic!("no column {l}"));
+        let i = self
+            .labels
+            .iter()
+            .position(|x| x == l)
+            .unwrap_or_else(|| panic!("no column {l}"));
         self.rows.iter().map(|r| r[i]).collect()
     }
 }
@@ -66,12 +75,20 @@ fn run_dir(subject: &str, run: &str) -> PathBuf {
 /// |hip contact force| per frame (BW).
 fn hip(subject: &str, run: &str) -> Vec<f64> {
     let t = Sto::read(&run_dir(subject, run).join("joint_reactions_BW.sto"));
-    let c: Vec<Vec<f64>> = ["x", "y", "z"].iter().map(|a| t.col(&format!("hip_on_thigh_in_ground_f{a}"))).collect();
-    (0..c[0].len()).map(|f| (c[0][f].powi(2) + c[1][f].powi(2) + c[2][f].powi(2)).sqrt()).collect()
+    let c: Vec<Vec<f64>> = ["x", "y", "z"]
+        .iter()
+        .map(|a| t.col(&format!("hip_on_thigh_in_ground_f{a}")))
+        .collect();
+    (0..c[0].len())
+        .map(|f| (c[0][f].powi(2) + c[1][f].powi(2) + c[2][f].powi(2)).sqrt())
+        .collect()
 }
 
 fn summary(subject: &str, run: &str) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(run_dir(subject, run).join("summary.json")).unwrap()).unwrap()
+    serde_json::from_str(
+        &std::fs::read_to_string(run_dir(subject, run).join("summary.json")).unwrap(),
+    )
+    .unwrap()
 }
 
 /// Stance frames of the demo gait: the vertical GRF of the built-in data above 0.05 BW.
@@ -81,17 +98,29 @@ fn stance(subject: &str) -> Vec<bool> {
 
 /// Frames whose vertical GRF is above `bw` body weights.
 fn loaded(subject: &str, bw_fraction: f64) -> Vec<bool> {
-    let grf = Sto::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../models/demo_grf_{subject}.mot")));
+    let grf = Sto::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../models/demo_grf_{subject}.mot")),
+    );
     let s = summary(subject, "baseline");
     let bw = s["body_weight_N"].as_f64().unwrap();
-    grf.col("ground_force_vz").iter().map(|f| *f > bw_fraction * bw).collect()
+    grf.col("ground_force_vz")
+        .iter()
+        .map(|f| *f > bw_fraction * bw)
+        .collect()
 }
 
 /// Frames without any ground reaction force (swing).
 fn swing(subject: &str) -> Vec<bool> {
-    let grf = Sto::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../models/demo_grf_{subject}.mot")));
-    let c: Vec<Vec<f64>> = ["x", "y", "z"].iter().map(|a| grf.col(&format!("ground_force_v{a}"))).collect();
-    (0..c[0].len()).map(|f| c.iter().all(|v| v[f] == 0.0)).collect()
+    let grf = Sto::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../models/demo_grf_{subject}.mot")),
+    );
+    let c: Vec<Vec<f64>> = ["x", "y", "z"]
+        .iter()
+        .map(|a| grf.col(&format!("ground_force_v{a}")))
+        .collect();
+    (0..c[0].len())
+        .map(|f| c.iter().all(|v| v[f] == 0.0))
+        .collect()
 }
 
 fn max(v: &[f64]) -> f64 {
@@ -104,7 +133,10 @@ fn max(v: &[f64]) -> f64 {
 #[test]
 fn linear_criterion_activates_as_many_muscles_as_dof_but_at_saturation() {
     for s in SUBJECTS {
-        for run in ["criteria/polynomial1_force", "criteria/polynomial1_activation"] {
+        for run in [
+            "criteria/polynomial1_force",
+            "criteria/polynomial1_activation",
+        ] {
             let sum = summary(s, run);
             let dof = sum["n_dof"].as_u64().unwrap() as usize;
             assert_eq!(dof, 5);
@@ -117,20 +149,35 @@ fn linear_criterion_activates_as_many_muscles_as_dof_but_at_saturation() {
                 let at_max = a.iter().filter(|x| **x >= 1.0 - 1e-6).count();
                 let between = a.iter().filter(|x| **x > 1e-6 && **x < 1.0 - 1e-6).count();
                 let active = fr["active_muscles"].as_u64().unwrap() as usize;
-                assert!(between <= dof, "{s} {run} frame {f}: {between} muscles inside their bounds");
+                assert!(
+                    between <= dof,
+                    "{s} {run} frame {f}: {between} muscles inside their bounds"
+                );
                 if at_max == 0 {
                     // fewer only where the LP's basic solution is degenerate
-                    assert!(active <= dof, "{s} {run} frame {f}: no saturation but {active} active");
+                    assert!(
+                        active <= dof,
+                        "{s} {run} frame {f}: no saturation but {active} active"
+                    );
                     degenerate += usize::from(active < dof);
                     plain += 1;
                 } else {
-                    assert!(active > dof && active <= dof + at_max, "{s} {run} frame {f}: {active} active, {at_max} saturated");
+                    assert!(
+                        active > dof && active <= dof + at_max,
+                        "{s} {run} frame {f}: {active} active, {at_max} saturated"
+                    );
                     saturated += 1;
                 }
             }
-            assert!(plain > 50, "{s} {run}: only {plain} frames without saturation ({saturated} with)");
+            assert!(
+                plain > 50,
+                "{s} {run}: only {plain} frames without saturation ({saturated} with)"
+            );
             // (PFL frame 179 has 4: one degenerate frame per run at most)
-            assert!(degenerate <= 1, "{s} {run}: {degenerate} frames with fewer active muscles than DOF");
+            assert!(
+                degenerate <= 1,
+                "{s} {run}: {degenerate} frames with fewer active muscles than DOF"
+            );
         }
         // the non-linear criteria share the load among many more muscles (Fig 3.7)
         let n = summary(s, "criteria/polynomial2_activation")["frames"]
@@ -151,18 +198,31 @@ fn hip_contact_force_rises_with_p_and_minmax_is_highest() {
         let p2 = max(&hip(s, "criteria/polynomial2_activation"));
         let p3 = max(&hip(s, "criteria/polynomial3_activation"));
         let mm = max(&hip(s, "criteria/minmax_activation"));
-        let all: Vec<f64> = ["polynomial1_force", "polynomial1_activation", "polynomial2_activation", "polynomial3_activation", "soft-saturation2_activation", "soft-saturation3_activation"]
-            .iter()
-            .map(|r| max(&hip(s, &format!("criteria/{r}"))))
-            .collect();
+        let all: Vec<f64> = [
+            "polynomial1_force",
+            "polynomial1_activation",
+            "polynomial2_activation",
+            "polynomial3_activation",
+            "soft-saturation2_activation",
+            "soft-saturation3_activation",
+        ]
+        .iter()
+        .map(|r| max(&hip(s, &format!("criteria/{r}"))))
+        .collect();
         assert!(p3 > p2, "{s}: peak p = 3 {p3:.3} BW <= p = 2 {p2:.3} BW");
-        assert!(mm > max(&all), "{s}: min/max peak {mm:.3} BW is not the highest of {all:?}");
+        assert!(
+            mm > max(&all),
+            "{s}: min/max peak {mm:.3} BW is not the highest of {all:?}"
+        );
         // and frame by frame over stance, on average
         let h2 = hip(s, "criteria/polynomial2_activation");
         let h3 = hip(s, "criteria/polynomial3_activation");
         let st = stance(s);
         let mean = |h: &[f64]| h.iter().zip(&st).filter(|x| *x.1).map(|x| x.0).sum::<f64>();
-        assert!(mean(&h3) > mean(&h2), "{s}: stance mean p = 3 not above p = 2");
+        assert!(
+            mean(&h3) > mean(&h2),
+            "{s}: stance mean p = 3 not above p = 2"
+        );
     }
 }
 
@@ -180,7 +240,11 @@ fn soft_saturation_is_close_to_the_polynomial_where_activities_are_low() {
             for f in 0..poly.len() {
                 if frames[f]["max_activation"].as_f64().unwrap() < 0.3 {
                     let rel = (soft[f] - poly[f]).abs() / poly[f];
-                    assert!(rel < 0.03, "{s} p = {p} frame {f}: soft saturation differs by {:.1} %", rel * 100.0);
+                    assert!(
+                        rel < 0.03,
+                        "{s} p = {p} frame {f}: soft saturation differs by {:.1} %",
+                        rel * 100.0
+                    );
                     n += 1;
                 }
             }
@@ -192,30 +256,64 @@ fn soft_saturation_is_close_to_the_polynomial_where_activities_are_low() {
 /// 3.4: x_s > 0 raises the hip contact force and recruits more muscles (Figs 3.10, 3.14).
 #[test]
 fn shift_raises_hip_force_and_active_muscles() {
-    let values = ["0", "0.005", "0.01", "0.015", "0.02", "0.025", "0.03", "0.035"];
+    let values = [
+        "0", "0.005", "0.01", "0.015", "0.02", "0.025", "0.03", "0.035",
+    ];
     for s in SUBJECTS {
-        let peaks: Vec<f64> = values.iter().map(|v| max(&hip(s, &format!("shift/xs={v}")))).collect();
+        let peaks: Vec<f64> = values
+            .iter()
+            .map(|v| max(&hip(s, &format!("shift/xs={v}"))))
+            .collect();
         for k in 1..peaks.len() {
-            assert!(peaks[k] > peaks[k - 1], "{s}: peak hip force does not rise from x_s = {} to {}: {peaks:?}", values[k - 1], values[k]);
+            assert!(
+                peaks[k] > peaks[k - 1],
+                "{s}: peak hip force does not rise from x_s = {} to {}: {peaks:?}",
+                values[k - 1],
+                values[k]
+            );
         }
         let active = |v: &str| -> f64 {
-            let f = summary(s, &format!("shift/xs={v}"))["frames"].as_array().unwrap().clone();
-            f.iter().map(|x| x["active_muscles"].as_f64().unwrap()).sum::<f64>() / f.len() as f64
+            let f = summary(s, &format!("shift/xs={v}"))["frames"]
+                .as_array()
+                .unwrap()
+                .clone();
+            f.iter()
+                .map(|x| x["active_muscles"].as_f64().unwrap())
+                .sum::<f64>()
+                / f.len() as f64
         };
-        assert!(active("0.02") > active("0") + 5.0, "{s}: mean active muscles {} at x_s = 0.02 vs {} at 0", active("0.02"), active("0"));
+        assert!(
+            active("0.02") > active("0") + 5.0,
+            "{s}: mean active muscles {} at x_s = 0.02 vs {} at 0",
+            active("0.02"),
+            active("0")
+        );
         // the swing phase sees the larger relative rise (3.4)
         let (h0, h2) = (hip(s, "shift/xs=0"), hip(s, "shift/xs=0.02"));
         let st = stance(s);
         let mean = |h: &[f64], want: bool| {
-            let v: Vec<f64> = h.iter().zip(&st).filter(|x| *x.1 == want).map(|x| *x.0).collect();
+            let v: Vec<f64> = h
+                .iter()
+                .zip(&st)
+                .filter(|x| *x.1 == want)
+                .map(|x| *x.0)
+                .collect();
             v.iter().sum::<f64>() / v.len() as f64
         };
         for phase in [true, false] {
-            assert!(mean(&h2, phase) > mean(&h0, phase), "{s}: x_s = 0.02 does not raise the mean hip force (stance: {phase})");
+            assert!(
+                mean(&h2, phase) > mean(&h0, phase),
+                "{s}: x_s = 0.02 does not raise the mean hip force (stance: {phase})"
+            );
         }
         // the swing phase sees the larger relative rise (3.4)
         let rise = |phase: bool| mean(&h2, phase) / mean(&h0, phase);
-        assert!(rise(false) > rise(true), "{s}: relative rise swing {} <= stance {}", rise(false), rise(true));
+        assert!(
+            rise(false) > rise(true),
+            "{s}: relative rise swing {} <= stance {}",
+            rise(false),
+            rise(true)
+        );
     }
 }
 
@@ -227,7 +325,10 @@ fn shift_raises_hip_force_and_active_muscles() {
 fn hip_force_is_linear_in_grf_scaling_in_stance_and_unchanged_in_swing() {
     let factors = [0.6, 0.8, 1.0, 1.2, 1.4];
     for s in SUBJECTS {
-        let h: Vec<Vec<f64>> = ["0.6", "0.8", "1", "1.2", "1.4"].iter().map(|k| hip(s, &format!("grf_scale/grf_x{k}"))).collect();
+        let h: Vec<Vec<f64>> = ["0.6", "0.8", "1", "1.2", "1.4"]
+            .iter()
+            .map(|k| hip(s, &format!("grf_scale/grf_x{k}")))
+            .collect();
         let st = loaded(s, 0.2);
         let grf_zero = swing(s);
         let mx = factors.iter().sum::<f64>() / 5.0;
@@ -236,23 +337,39 @@ fn hip_force_is_linear_in_grf_scaling_in_stance_and_unchanged_in_swing() {
             let y: Vec<f64> = h.iter().map(|v| v[f]).collect();
             if st[f] {
                 let my = y.iter().sum::<f64>() / 5.0;
-                let sxy: f64 = factors.iter().zip(&y).map(|(x, y)| (x - mx) * (y - my)).sum();
+                let sxy: f64 = factors
+                    .iter()
+                    .zip(&y)
+                    .map(|(x, y)| (x - mx) * (y - my))
+                    .sum();
                 let sxx: f64 = factors.iter().map(|x| (x - mx).powi(2)).sum();
                 let syy: f64 = y.iter().map(|y| (y - my).powi(2)).sum();
                 let r2 = sxy * sxy / (sxx * syy);
-                assert!(r2 > 0.99, "{s} frame {f}: R^2 = {r2:.4} of the hip force over the GRF scaling {y:?}");
+                assert!(
+                    r2 > 0.99,
+                    "{s} frame {f}: R^2 = {r2:.4} of the hip force over the GRF scaling {y:?}"
+                );
                 assert!(sxy > 0.0, "{s} frame {f}: hip force falls with the GRF");
                 n_stance += 1;
             } else {
                 if grf_zero[f] {
                     for k in 0..5 {
-                        assert!((h[k][f] - h[2][f]).abs() < 1e-6, "{s} swing frame {f}: factor {} changes the hip force {} -> {}", factors[k], h[2][f], h[k][f]);
+                        assert!(
+                            (h[k][f] - h[2][f]).abs() < 1e-6,
+                            "{s} swing frame {f}: factor {} changes the hip force {} -> {}",
+                            factors[k],
+                            h[2][f],
+                            h[k][f]
+                        );
                     }
                     n_swing += 1;
                 }
             }
         }
-        assert!(n_stance > 90 && n_swing > 60, "{s}: {n_stance} stance, {n_swing} swing frames");
+        assert!(
+            n_stance > 90 && n_swing > 60,
+            "{s}: {n_stance} stance, {n_swing} swing frames"
+        );
     }
 }
 
@@ -266,10 +383,16 @@ fn tables_and_summary() {
     let rows: Vec<&str> = t32.lines().collect();
     assert_eq!(rows[0], "criterion,design,HSR,PFL,KWR,IBL");
     assert_eq!(rows.len(), 8);
-    assert!(rows[3].starts_with("polynomial:2,activation,0.000000,0.000000,0.000000,0.000000"), "{}", rows[3]);
+    assert!(
+        rows[3].starts_with("polynomial:2,activation,0.000000,0.000000,0.000000,0.000000"),
+        "{}",
+        rows[3]
+    );
     let t33 = std::fs::read_to_string(out.join("tables/tab3_3_cpu_time_criteria.csv")).unwrap();
     assert_eq!(t33.lines().count(), 8);
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("study_summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study_summary.json")).unwrap())
+            .unwrap();
     assert_eq!(s["n_runs"], 4 * 37);
     assert_eq!(s["n_failed"], 0);
     for r in s["runs"].as_array().unwrap() {
@@ -351,19 +474,31 @@ fn a_killed_study_resumes_to_the_same_results() {
     std::fs::write(&spec, RESUME_STUDY).unwrap();
     let study = |out: &Path| {
         let mut c = Command::new(env!("CARGO_BIN_EXE_myoforce"));
-        c.arg("study").arg(&spec).args(["--jobs", "1", "--out"]).arg(out);
+        c.arg("study")
+            .arg(&spec)
+            .args(["--jobs", "1", "--out"])
+            .arg(out);
         c
     };
     let whole = dir.join("whole");
     let o = study(&whole).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let n_runs = 2 * 6;
-    let finished = |out: &Path| files(out).iter().filter(|p| p.ends_with("run.json")).count();
+    let finished = |out: &Path| {
+        files(out)
+            .iter()
+            .filter(|p| p.ends_with("run.json"))
+            .count()
+    };
     assert_eq!(finished(&whole), n_runs);
 
     // start again in a fresh folder, kill it once some runs have finished
     let part = dir.join("part");
-    let mut child = study(&part).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).spawn().unwrap();
+    let mut child = study(&part)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
     let start = std::time::Instant::now();
     loop {
         if part.exists() && finished(&part) >= 3 {
@@ -383,7 +518,10 @@ fn a_killed_study_resumes_to_the_same_results() {
     let o = study(&part).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains(&format!("{n_before} of {n_runs} runs already finished")), "{err}");
+    assert!(
+        err.contains(&format!("{n_before} of {n_runs} runs already finished")),
+        "{err}"
+    );
 
     let (a, b) = (files(&whole), files(&part));
     assert_eq!(a, b);
@@ -391,6 +529,10 @@ fn a_killed_study_resumes_to_the_same_results() {
         if f.to_string_lossy().contains("cpu_time") {
             continue;
         }
-        assert!(comparable(&whole.join(f)) == comparable(&part.join(f)), "{} differs", f.display());
+        assert!(
+            comparable(&whole.join(f)) == comparable(&part.join(f)),
+            "{} differs",
+            f.display()
+        );
     }
 }

@@ -25,10 +25,18 @@ fn scaled_subjects_match_their_generated_files() {
             }
         }
         // the files hold 5 decimals (10 um); scaling HSR's rounded points adds at most that
-        assert!(worst < 2.5e-5, "{subject}: muscle points differ by up to {worst} m");
+        assert!(
+            worst < 2.5e-5,
+            "{subject}: muscle points differ by up to {worst} m"
+        );
         for (ja, jb) in scaled.joints.iter().zip(&file.joints) {
-            let d = (ja.frame_in_parent.location_in_body - jb.frame_in_parent.location_in_body).norm();
-            assert!(d < 1e-9, "{subject} joint {}: centre differs by {d} m", ja.name);
+            let d =
+                (ja.frame_in_parent.location_in_body - jb.frame_in_parent.location_in_body).norm();
+            assert!(
+                d < 1e-9,
+                "{subject} joint {}: centre differs by {d} m",
+                ja.name
+            );
         }
         let ratio = scaled.pcsa_scale / file.pcsa_scale;
         assert!((ratio - 1.0).abs() < 1e-5, "{subject}: pcsa_scale {ratio}");

@@ -197,9 +197,8 @@ pub fn scale_model(
     }
     let seg = |body: &str| spec.segments.iter().find(|s| s.body == body);
     let map_of = |body: &str| seg(body).map(|s| s.map).unwrap_or_else(AffineMap::identity);
-    let map_point = |body: &str, p: [f64; 3]| -> [f64; 3] {
-        map_of(body).apply(&Vector3::from(p)).into()
-    };
+    let map_point =
+        |body: &str, p: [f64; 3]| -> [f64; 3] { map_of(body).apply(&Vector3::from(p)).into() };
 
     let mut b = generic.clone();
     b.name = spec.name.clone();

@@ -14,8 +14,16 @@ fn v(x: f64, y: f64, z: f64) -> Vector3<f64> {
 
 #[test]
 fn three_base_points_map_exactly() {
-    let g = [v(0.0, 0.0, 0.0), v(0.01, -0.02, -0.40), v(0.05, 0.03, -0.01)];
-    let s = [v(0.002, 0.001, 0.0), v(0.015, -0.025, -0.45), v(0.06, 0.02, -0.02)];
+    let g = [
+        v(0.0, 0.0, 0.0),
+        v(0.01, -0.02, -0.40),
+        v(0.05, 0.03, -0.01),
+    ];
+    let s = [
+        v(0.002, 0.001, 0.0),
+        v(0.015, -0.025, -0.45),
+        v(0.06, 0.02, -0.02),
+    ];
     for normal in [NormalScale::AreaRatio, NormalScale::Unit] {
         let m = AffineMap::from_base_points("thigh", g, s, normal).unwrap();
         for k in 0..3 {
@@ -44,7 +52,10 @@ fn similar_triangle_gives_isotropic_scaling_and_collinear_points_are_refused() {
     assert_relative_eq!(m.translation, v(0.01, 0.02, 0.03), epsilon = 1e-14);
     let line = [v(0.0, 0.0, 0.0), v(0.0, 0.0, -0.4), v(0.0, 0.0, -0.2)];
     let e = AffineMap::from_base_points("shank", line, s, NormalScale::Unit).unwrap_err();
-    assert!(e.to_string().contains("shank") && e.to_string().contains("one line"), "{e}");
+    assert!(
+        e.to_string().contains("shank") && e.to_string().contains("one line"),
+        "{e}"
+    );
 }
 
 /// The inertia about the mass centre of a solid box a x b x c of mass m.
@@ -60,7 +71,11 @@ fn pure_scaling_and_rotation_give_the_expected_inertia() {
     let (sx, sy, sz) = (0.9, 1.05, 1.2);
     let m = AffineMap::linear(Matrix3::from_diagonal(&v(sx, sy, sz)));
     let got = m.map_inertia(&i, 7.0, 8.5);
-    assert_relative_eq!(got, box_inertia(8.5, sx * a, sy * b, sz * c), epsilon = 1e-14);
+    assert_relative_eq!(
+        got,
+        box_inertia(8.5, sx * a, sy * b, sz * c),
+        epsilon = 1e-14
+    );
     // isotropic s: I' = (m'/m) s^2 I
     let s = 1.07;
     let got = AffineMap::linear(Matrix3::identity() * s).map_inertia(&i, 7.0, 7.0);
@@ -68,7 +83,11 @@ fn pure_scaling_and_rotation_give_the_expected_inertia() {
     // a rotation R: I' = R I R^T, and the map's rotation is R
     let r = Rotation3::from_euler_angles(0.3, -0.5, 1.1).into_inner();
     let mr = AffineMap::linear(r);
-    assert_relative_eq!(mr.map_inertia(&i, 7.0, 7.0), r * i * r.transpose(), epsilon = 1e-14);
+    assert_relative_eq!(
+        mr.map_inertia(&i, 7.0, 7.0),
+        r * i * r.transpose(),
+        epsilon = 1e-14
+    );
     assert_relative_eq!(mr.rotation(), r, epsilon = 1e-12);
     // rotation times a scaling: the polar rotation is R
     let ms = AffineMap::linear(r * Matrix3::from_diagonal(&v(sx, sy, sz)));
@@ -162,14 +181,26 @@ fn scaled_model_moves_joints_points_and_mass_centres_with_the_map() {
     assert_eq!(s.body_mass, Some(100.0));
     assert_relative_eq!(s.pcsa_scale, 1.25, epsilon = 1e-15);
     let knee = &s.joints[1];
-    assert_relative_eq!(knee.frame_in_parent.location_in_body, v(0.0, 0.0, -0.44), epsilon = 1e-15);
-    assert_relative_eq!(knee.frame_in_parent.rotation_in_body, Matrix3::identity(), epsilon = 1e-14);
+    assert_relative_eq!(
+        knee.frame_in_parent.location_in_body,
+        v(0.0, 0.0, -0.44),
+        epsilon = 1e-15
+    );
+    assert_relative_eq!(
+        knee.frame_in_parent.rotation_in_body,
+        Matrix3::identity(),
+        epsilon = 1e-14
+    );
     let t = &s.bodies[0];
     assert_eq!(t.mass, 9.0);
     assert_relative_eq!(t.mass_center[2], -0.198, epsilon = 1e-15);
     // J_zz of the thigh (about its centre) grows by 1.1^2 and the mass ratio 9/8
     let jzz = |i: &[f64; 6]| (i[0] + i[1] - i[2]) / 2.0;
-    assert_relative_eq!(jzz(&t.inertia), jzz(&generic.bodies[0].inertia) * 1.21 * 9.0 / 8.0, epsilon = 1e-14);
+    assert_relative_eq!(
+        jzz(&t.inertia),
+        jzz(&generic.bodies[0].inertia) * 1.21 * 9.0 / 8.0,
+        epsilon = 1e-14
+    );
     // shank: no map, mass by the body-mass ratio, geometry kept
     assert_relative_eq!(s.bodies[1].mass, 5.0, epsilon = 1e-14);
     assert_eq!(s.bodies[1].mass_center, [0.0, 0.0, -0.18]);

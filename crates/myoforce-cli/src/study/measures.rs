@@ -7,7 +7,8 @@ use std::path::Path;
 
 /// Eqn 2.41: the magnitude of the difference of two force vectors.
 pub fn abs_difference(reference: &[f64; 3], f: &[f64; 3]) -> f64 {
-    ((reference[0] - f[0]).powi(2) + (reference[1] - f[1]).powi(2) + (reference[2] - f[2]).powi(2)).sqrt()
+    ((reference[0] - f[0]).powi(2) + (reference[1] - f[1]).powi(2) + (reference[2] - f[2]).powi(2))
+        .sqrt()
 }
 
 /// Eqn 2.42: [`abs_difference`] divided by the magnitude of the reference (None where the
@@ -64,8 +65,14 @@ fn joint_columns(t: &Storage) -> Vec<(String, [usize; 3])> {
         if let Some(stem) = l.strip_suffix("_in_ground_fx") {
             if let Some(k) = stem.rfind("_on_") {
                 let name = stem[..k].to_string();
-                let y = t.labels.iter().position(|x| x == &format!("{stem}_in_ground_fy"));
-                let z = t.labels.iter().position(|x| x == &format!("{stem}_in_ground_fz"));
+                let y = t
+                    .labels
+                    .iter()
+                    .position(|x| x == &format!("{stem}_in_ground_fy"));
+                let z = t
+                    .labels
+                    .iter()
+                    .position(|x| x == &format!("{stem}_in_ground_fz"));
                 if let (Some(y), Some(z)) = (y, z) {
                     out.push((name, [i, y, z]));
                 }
@@ -95,14 +102,20 @@ pub fn read_run(dir: &Path, joint: &str) -> Result<RunData> {
         .as_array()
         .with_context(|| format!("{}: no frames", sp.display()))?;
     if frames.len() != t.times.len() {
-        bail!("{}: {} frames but joint_reactions_BW.sto has {}", sp.display(), frames.len(), t.times.len());
+        bail!(
+            "{}: {} frames but joint_reactions_BW.sto has {}",
+            sp.display(),
+            frames.len(),
+            t.times.len()
+        );
     }
     let solved: Vec<bool> = frames.iter().map(|f| f["status"] == "solved").collect();
     let active_muscles = frames
         .iter()
         .map(|f| f["active_muscles"].as_u64().unwrap_or(0) as usize)
         .collect();
-    let vec_at = |c: &[usize; 3], f: usize| [t.columns[c[0]][f], t.columns[c[1]][f], t.columns[c[2]][f]];
+    let vec_at =
+        |c: &[usize; 3], f: usize| [t.columns[c[0]][f], t.columns[c[1]][f], t.columns[c[2]][f]];
     let joint_force_bw = (0..t.times.len()).map(|f| vec_at(jc, f)).collect();
     let peaks_bw = cols
         .iter()
@@ -135,7 +148,10 @@ pub fn read_measured(
     let mut cols = Vec::new();
     for c in &m.columns {
         cols.push(t.column(c).with_context(|| {
-            format!("{}: no column '{c}' (measured joint force)", m.file.display())
+            format!(
+                "{}: no column '{c}' (measured joint force)",
+                m.file.display()
+            )
         })?);
     }
     let unit = if m.unit == "N" { body_weight_n } else { 1.0 };
@@ -171,6 +187,7 @@ pub fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> Option<f64> {
 /// Per-frame discrepancies of a run against a reference (both BW): (Eqn 2.41 per compared
 /// frame, Eqn 2.42 where the reference is not zero). Frames where either is unsolved or the
 /// reference is missing are left out.
+#[allow(clippy::needless_range_loop)]
 pub fn discrepancies(
     run: &RunData,
     reference: &[Option<[f64; 3]>],
@@ -199,11 +216,16 @@ pub fn orthoload_peaks(dir: &Path) -> Result<Vec<(String, f64)>> {
     let entries = std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?;
     let mut files: Vec<_> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.ends_with("_LW.xml")))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.ends_with("_LW.xml"))
+        })
         .collect();
     files.sort();
     for p in files {
-        let text = std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
+        let text =
+            std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
         let vals: Vec<f64> = text
             .split("<HJF_pBW>")
             .skip(1)
@@ -212,7 +234,11 @@ pub fn orthoload_peaks(dir: &Path) -> Result<Vec<(String, f64)>> {
             .collect::<Result<_, _>>()
             .with_context(|| format!("{}: HJF_pBW is not a number", p.display()))?;
         if vals.len() != 3 {
-            bail!("{}: expected three HJF_pBW values, found {}", p.display(), vals.len());
+            bail!(
+                "{}: expected three HJF_pBW values, found {}",
+                p.display(),
+                vals.len()
+            );
         }
         let name = p
             .file_name()
@@ -223,7 +249,10 @@ pub fn orthoload_peaks(dir: &Path) -> Result<Vec<(String, f64)>> {
         out.push((name, norm(&[vals[0], vals[1], vals[2]]) / 100.0));
     }
     if out.is_empty() {
-        bail!("{}: no H*_LW.xml files (OrthoLoad level walking peaks)", dir.display());
+        bail!(
+            "{}: no H*_LW.xml files (OrthoLoad level walking peaks)",
+            dir.display()
+        );
     }
     Ok(out)
 }
@@ -240,7 +269,10 @@ mod tests {
         assert_eq!(rel_difference(&m, &s), Some(1.0));
         assert_eq!(rel_difference(&s, &m), None);
         assert!((rel_rms(&[3.0, 4.0]).unwrap() - (12.5f64).sqrt()).abs() < 1e-15);
-        assert_eq!(five_numbers(&[4.0, 1.0, 3.0, 2.0, 5.0]), Some([1.0, 2.0, 3.0, 4.0, 5.0]));
+        assert_eq!(
+            five_numbers(&[4.0, 1.0, 3.0, 2.0, 5.0]),
+            Some([1.0, 2.0, 3.0, 4.0, 5.0])
+        );
         assert_eq!(interpolate(&[0.0, 1.0], &[0.0, 2.0], 0.25), Some(0.5));
         assert_eq!(interpolate(&[0.0, 1.0], &[0.0, 2.0], 1.5), None);
     }

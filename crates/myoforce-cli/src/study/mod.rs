@@ -24,8 +24,14 @@ use std::path::{Path, PathBuf};
 
 /// The built-in study files (models/studies), and the folder their paths are relative to.
 const BUILTIN: [(&str, &str); 2] = [
-    ("chapter3", include_str!("../../../../models/studies/chapter3.toml")),
-    ("gait2392", include_str!("../../../../models/studies/gait2392.toml")),
+    (
+        "chapter3",
+        include_str!("../../../../models/studies/chapter3.toml"),
+    ),
+    (
+        "gait2392",
+        include_str!("../../../../models/studies/gait2392.toml"),
+    ),
 ];
 
 fn builtin_dir() -> PathBuf {
@@ -90,8 +96,11 @@ fn run_one(study: &Study, run: &Run) -> Result<RunRecord> {
         cpu_seconds: outcome.cpu_seconds,
         files,
     };
-    write_atomic(&dir.join(RECORD), serde_json::to_string_pretty(&r)?.as_bytes())
-        .with_context(|| format!("writing {}", dir.join(RECORD).display()))?;
+    write_atomic(
+        &dir.join(RECORD),
+        serde_json::to_string_pretty(&r)?.as_bytes(),
+    )
+    .with_context(|| format!("writing {}", dir.join(RECORD).display()))?;
     Ok(r)
 }
 
@@ -118,7 +127,10 @@ pub fn run(
             std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
             p.to_path_buf(),
             p.parent().unwrap_or(Path::new("")).to_path_buf(),
-            p.file_stem().and_then(|s| s.to_str()).unwrap_or("study").to_string(),
+            p.file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("study")
+                .to_string(),
         ),
     };
     let out = out.map_or_else(|| Path::new("out/study").join(&stem), Path::to_path_buf);
@@ -132,7 +144,9 @@ pub fn run(
         .build()
         .context("starting the worker threads")?;
     let done: Vec<Option<RunRecord>> = study.runs.iter().map(finished).collect();
-    let todo: Vec<usize> = (0..study.runs.len()).filter(|&i| done[i].is_none()).collect();
+    let todo: Vec<usize> = (0..study.runs.len())
+        .filter(|&i| done[i].is_none())
+        .collect();
     let n_resumed = study.runs.len() - todo.len();
     let bar = ProgressBar::new(todo.len() as u64);
     bar.set_style(
@@ -140,7 +154,11 @@ pub fn run(
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     if n_resumed > 0 {
-        eprintln!("{}: {n_resumed} of {} runs already finished, not redone", out.display(), study.runs.len());
+        eprintln!(
+            "{}: {n_resumed} of {} runs already finished, not redone",
+            out.display(),
+            study.runs.len()
+        );
     }
     let fresh: Vec<(usize, Result<RunRecord>)> = pool.install(|| {
         todo.par_iter()
@@ -175,7 +193,10 @@ pub fn run(
     let rep = report::build(&study, &analysis);
     match myoforce_report::write_report(&rep, &out.join("report")) {
         Ok(p) => println!("report in {}", p.display()),
-        Err(e) => eprintln!("report not written: {e} (the numeric results are in {}/tables and study_summary.json)", out.display()),
+        Err(e) => eprintln!(
+            "report not written: {e} (the numeric results are in {}/tables and study_summary.json)",
+            out.display()
+        ),
     }
     print!("{}", analysis.text);
     println!(
@@ -187,7 +208,11 @@ pub fn run(
         out.display()
     );
     if n_failed > 0 {
-        bail!("{n_failed} of {} runs failed; see {}/study_summary.json", study.runs.len(), out.display());
+        bail!(
+            "{n_failed} of {} runs failed; see {}/study_summary.json",
+            study.runs.len(),
+            out.display()
+        );
     }
     Ok(())
 }
@@ -226,12 +251,15 @@ pub struct RunMeasures {
     pub abs_vs_measured: Vec<f64>,
 }
 
+/// A measured joint force at a run's frames (BW; None where the measurement has no value).
+pub type MeasuredForce = Vec<Option<[f64; 3]>>;
+
 pub struct Analysis {
     pub runs: Vec<RunMeasures>,
     /// the run data, per run (None where the run failed)
     pub data: Vec<Option<RunData>>,
     /// per (model, trial): the measured force at the baseline's frames (BW)
-    pub measured: Vec<Vec<Option<Vec<Option<[f64; 3]>>>>>,
+    pub measured: Vec<Vec<Option<MeasuredForce>>>,
     /// per (model, trial): whether each baseline frame is in stance
     pub stance: Vec<Vec<Vec<bool>>>,
     pub orthoload: Option<Vec<(String, f64)>>,
@@ -246,7 +274,11 @@ fn baseline_index(study: &Study, model: usize, trial: usize) -> usize {
         .unwrap_or(0)
 }
 
-fn analyse(study: &Study, records: &[Option<RunRecord>], errors: &[Option<String>]) -> Result<Analysis> {
+fn analyse(
+    study: &Study,
+    records: &[Option<RunRecord>],
+    errors: &[Option<String>],
+) -> Result<Analysis> {
     let mut data: Vec<Option<RunData>> = Vec::with_capacity(study.runs.len());
     for (i, r) in study.runs.iter().enumerate() {
         data.push(match &records[i] {
@@ -277,7 +309,11 @@ fn analyse(study: &Study, records: &[Option<RunRecord>], errors: &[Option<String
             None => ("baseline".to_string(), "baseline".to_string(), None),
             Some((vi, ki)) => {
                 let v = &study.variations[vi];
-                (v.name.clone(), v.variants[ki].label.clone(), v.variants[ki].value)
+                (
+                    v.name.clone(),
+                    v.variants[ki].label.clone(),
+                    v.variants[ki].value,
+                )
             }
         };
         let b = baseline_index(study, r.model, r.trial);
@@ -290,7 +326,11 @@ fn analyse(study: &Study, records: &[Option<RunRecord>], errors: &[Option<String
             value,
             criterion: r.options.recruit.criterion.clone(),
             design: crate::results_design_label(r.options.recruit.design).to_string(),
-            status: if records[i].is_some() { "ok".into() } else { "failed".into() },
+            status: if records[i].is_some() {
+                "ok".into()
+            } else {
+                "failed".into()
+            },
             error: errors[i].clone(),
             frames: records[i].as_ref().map_or(0, |x| x.frames),
             frames_solved: records[i].as_ref().map_or(0, |x| x.frames_solved),
@@ -308,12 +348,16 @@ fn analyse(study: &Study, records: &[Option<RunRecord>], errors: &[Option<String
         };
         if let Some(d) = &data[i] {
             m.peak_bw = d.peaks_bw.clone();
-            let act: Vec<usize> = (0..d.times.len()).filter(|&f| d.solved[f]).map(|f| d.active_muscles[f]).collect();
+            let act: Vec<usize> = (0..d.times.len())
+                .filter(|&f| d.solved[f])
+                .map(|f| d.active_muscles[f])
+                .collect();
             m.active_muscles_min = act.iter().copied().min().unwrap_or(0);
             m.active_muscles_max = act.iter().copied().max().unwrap_or(0);
             m.active_muscles_mean = act.iter().sum::<usize>() as f64 / act.len().max(1) as f64;
             if let Some(bd) = &data[b] {
-                let reference: Vec<Option<[f64; 3]>> = bd.joint_force_bw.iter().map(|v| Some(*v)).collect();
+                let reference: Vec<Option<[f64; 3]>> =
+                    bd.joint_force_bw.iter().map(|v| Some(*v)).collect();
                 let (abs, rel) = measures::discrepancies(d, &reference, &bd.solved);
                 m.vs_baseline_abs_bw = measures::five_numbers(&abs);
                 m.vs_baseline_rel_rms = measures::rel_rms(&rel);
@@ -354,7 +398,11 @@ fn peak_of(m: &RunMeasures, joint: &str) -> Option<f64> {
 fn summary_text(study: &Study, a: &Analysis) -> String {
     let mut s = String::new();
     for (vi, v) in study.variations.iter().enumerate() {
-        let _ = writeln!(s, "{} ({}): peak {} contact force (BW), max active muscles", v.name, v.kind, study.joint);
+        let _ = writeln!(
+            s,
+            "{} ({}): peak {} contact force (BW), max active muscles",
+            v.name, v.kind, study.joint
+        );
         for (ki, k) in v.variants.iter().enumerate() {
             let mut line = format!("  {:<28}", k.label);
             for (i, r) in study.runs.iter().enumerate() {
@@ -377,7 +425,11 @@ fn summary_text(study: &Study, a: &Analysis) -> String {
         let v: Vec<f64> = o.iter().map(|x| x.1).collect();
         let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = v.iter().copied().fold(0.0, f64::max);
-        let _ = writeln!(s, "OrthoLoad level walking, {} patients: peak hip contact force {lo:.2}..{hi:.2} BW", v.len());
+        let _ = writeln!(
+            s,
+            "OrthoLoad level walking, {} patients: peak hip contact force {lo:.2}..{hi:.2} BW",
+            v.len()
+        );
     }
     s
 }
@@ -391,7 +443,8 @@ fn csv_field(s: &str) -> String {
 }
 
 fn num(x: Option<f64>) -> String {
-    x.filter(|v| v.is_finite()).map_or(String::new(), |v| format!("{v:.6}"))
+    x.filter(|v| v.is_finite())
+        .map_or(String::new(), |v| format!("{v:.6}"))
 }
 
 /// A CSV table: header and rows.
@@ -435,7 +488,17 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
         .map(|r| r.peak_bw.iter().map(|p| p.0.clone()).collect())
         .unwrap_or_default();
     let mut header: Vec<String> = [
-        "run", "model", "trial", "variation", "variant", "value", "criterion", "design", "status", "frames", "frames_solved",
+        "run",
+        "model",
+        "trial",
+        "variation",
+        "variant",
+        "value",
+        "criterion",
+        "design",
+        "status",
+        "frames",
+        "frames_solved",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -514,13 +577,22 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                 .iter()
                 .enumerate()
                 .map(|(ki, k)| {
-                    let c = k.criterion.clone().unwrap_or_else(|| study.baseline.clone());
+                    let c = k
+                        .criterion
+                        .clone()
+                        .unwrap_or_else(|| study.baseline.clone());
                     let mut row = vec![c.criterion, c.design];
                     for (ml, _) in &study.models {
                         let vals: Vec<f64> = of(ki)
                             .iter()
                             .filter(|r| &r.model == ml)
-                            .filter_map(|r| if has_measured { r.vs_measured_rel_rms } else { r.vs_baseline_rel_rms })
+                            .filter_map(|r| {
+                                if has_measured {
+                                    r.vs_measured_rel_rms
+                                } else {
+                                    r.vs_baseline_rel_rms
+                                }
+                            })
                             .collect();
                         row.push(num((!vals.is_empty()).then(|| mean_std(&vals).0)));
                     }
@@ -532,7 +604,14 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                 title: format!(
                     "Tab 3.2: mean relative RMS (Eqn 2.43) of the {} contact force against {}",
                     study.joint,
-                    if has_measured { "the measured force".to_string() } else { format!("the baseline run ({} {})", study.baseline.criterion, study.baseline.design) }
+                    if has_measured {
+                        "the measured force".to_string()
+                    } else {
+                        format!(
+                            "the baseline run ({} {})",
+                            study.baseline.criterion, study.baseline.design
+                        )
+                    }
                 ),
                 header,
                 rows,
@@ -543,7 +622,10 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                 .iter()
                 .enumerate()
                 .map(|(ki, k)| {
-                    let c = k.criterion.clone().unwrap_or_else(|| study.baseline.clone());
+                    let c = k
+                        .criterion
+                        .clone()
+                        .unwrap_or_else(|| study.baseline.clone());
                     let rs = of(ki);
                     let t: Vec<f64> = rs.iter().filter_map(|r| r.cpu_seconds).collect();
                     let frames: Vec<usize> = rs.iter().map(|r| r.frames).collect();
@@ -560,8 +642,20 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                 .collect();
             out.push(Csv {
                 id: format!("tab3_3_cpu_time_{}", v.name),
-                title: "Tab 3.3: CPU time of the recruitment per run (s), mean and std over the runs".into(),
-                header: ["criterion", "design", "runs", "frames_per_run", "cpu_mean_s", "cpu_std_s"].iter().map(|s| s.to_string()).collect(),
+                title:
+                    "Tab 3.3: CPU time of the recruitment per run (s), mean and std over the runs"
+                        .into(),
+                header: [
+                    "criterion",
+                    "design",
+                    "runs",
+                    "frames_per_run",
+                    "cpu_mean_s",
+                    "cpu_std_s",
+                ]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
                 rows,
             });
             if let Some(o) = &a.orthoload {
@@ -572,7 +666,10 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                     .iter()
                     .enumerate()
                     .flat_map(|(ki, k)| {
-                        let c = k.criterion.clone().unwrap_or_else(|| study.baseline.clone());
+                        let c = k
+                            .criterion
+                            .clone()
+                            .unwrap_or_else(|| study.baseline.clone());
                         of(ki)
                             .into_iter()
                             .map(|r| {
@@ -586,7 +683,9 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                                     format!("{:.4}", q[0]),
                                     format!("{:.4}", q[2]),
                                     format!("{:.4}", q[4]),
-                                    p.map_or(String::new(), |p| (p >= q[0] && p <= q[4]).to_string()),
+                                    p.map_or(String::new(), |p| {
+                                        (p >= q[0] && p <= q[4]).to_string()
+                                    }),
                                 ]
                             })
                             .collect::<Vec<_>>()
@@ -608,10 +707,22 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                     let abs: Vec<f64> = of(ki)
                         .iter()
                         .filter(|r| &r.model == ml)
-                        .flat_map(|r| if pick == 0 { r.abs_vs_baseline.clone() } else { r.abs_vs_measured.clone() })
+                        .flat_map(|r| {
+                            if pick == 0 {
+                                r.abs_vs_baseline.clone()
+                            } else {
+                                r.abs_vs_measured.clone()
+                            }
+                        })
                         .collect();
                     if let Some(q) = measures::five_numbers(&abs) {
-                        let mut row = vec![k.label.clone(), num(k.value), ml.clone(), what.to_string(), abs.len().to_string()];
+                        let mut row = vec![
+                            k.label.clone(),
+                            num(k.value),
+                            ml.clone(),
+                            what.to_string(),
+                            abs.len().to_string(),
+                        ];
                         row.extend(q.iter().map(|x| format!("{x:.6}")));
                         rows.push(row);
                     }
@@ -646,7 +757,8 @@ fn write_outputs(study: &Study, a: &Analysis, out: &Path) -> Result<()> {
     std::fs::create_dir_all(&tdir).with_context(|| format!("creating {}", tdir.display()))?;
     for t in tables(study, a) {
         let p = tdir.join(format!("{}.csv", t.id));
-        write_atomic(&p, t.text().as_bytes()).with_context(|| format!("writing {}", p.display()))?;
+        write_atomic(&p, t.text().as_bytes())
+            .with_context(|| format!("writing {}", p.display()))?;
     }
     let s = StudySummary {
         title: &study.title,
@@ -660,5 +772,6 @@ fn write_outputs(study: &Study, a: &Analysis, out: &Path) -> Result<()> {
         runs: &a.runs,
     };
     let p = out.join("study_summary.json");
-    write_atomic(&p, serde_json::to_string_pretty(&s)?.as_bytes()).with_context(|| format!("writing {}", p.display()))
+    write_atomic(&p, serde_json::to_string_pretty(&s)?.as_bytes())
+        .with_context(|| format!("writing {}", p.display()))
 }

@@ -28,10 +28,23 @@ fn stance_end(stance: &[bool], x: &[f64]) -> Option<f64> {
 }
 
 fn fig_id(s: &str) -> String {
-    s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect()
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
-fn solved_series(label: String, x: &[f64], y: impl Iterator<Item = f64>, solved: &[bool]) -> Series {
+fn solved_series(
+    label: String,
+    x: &[f64],
+    y: impl Iterator<Item = f64>,
+    solved: &[bool],
+) -> Series {
     let (xs, ys): (Vec<f64>, Vec<f64>) = x
         .iter()
         .zip(y)
@@ -39,7 +52,11 @@ fn solved_series(label: String, x: &[f64], y: impl Iterator<Item = f64>, solved:
         .filter(|(_, s)| **s)
         .map(|((x, y), _)| (*x, y))
         .unzip();
-    Series { label, x: xs, y: ys }
+    Series {
+        label,
+        x: xs,
+        y: ys,
+    }
 }
 
 pub fn build(study: &Study, a: &Analysis) -> Report {
@@ -62,18 +79,36 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
         let (x, xl) = x_axis(study, r.trial, &d.times);
         let mut series = Vec::new();
         for (k, c) in ["x", "y", "z"].iter().enumerate() {
-            series.push(solved_series(format!("{c} calculated"), &x, d.joint_force_bw.iter().map(|v| v[k]), &d.solved));
+            series.push(solved_series(
+                format!("{c} calculated"),
+                &x,
+                d.joint_force_bw.iter().map(|v| v[k]),
+                &d.solved,
+            ));
         }
-        series.push(solved_series("magnitude calculated".into(), &x, d.joint_force_bw.iter().map(measures::norm), &d.solved));
+        series.push(solved_series(
+            "magnitude calculated".into(),
+            &x,
+            d.joint_force_bw.iter().map(measures::norm),
+            &d.solved,
+        ));
         if let Some(m) = &a.measured[r.model][r.trial] {
             let ok: Vec<bool> = m.iter().map(|v| v.is_some()).collect();
             for (k, c) in ["x", "y", "z"].iter().enumerate() {
-                series.push(solved_series(format!("{c} measured"), &x, m.iter().map(|v| v.map_or(f64::NAN, |v| v[k])), &ok));
+                series.push(solved_series(
+                    format!("{c} measured"),
+                    &x,
+                    m.iter().map(|v| v.map_or(f64::NAN, |v| v[k])),
+                    &ok,
+                ));
             }
         }
         base.figures.push(Figure::Line(LineFigure {
             id: fig_id(&format!("baseline_{}", r.id)),
-            title: format!("{}: {} contact force, {}", r.id, j, study.baseline.criterion),
+            title: format!(
+                "{}: {} contact force, {}",
+                r.id, j, study.baseline.criterion
+            ),
             x_label: xl,
             y_label: format!("{j} contact force (BW)"),
             series,
@@ -89,7 +124,11 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
         for (mi, (ml, _)) in study.models.iter().enumerate() {
             for (ti, t) in study.trials.iter().enumerate() {
                 let runs: Vec<usize> = (0..study.runs.len())
-                    .filter(|&i| study.runs[i].model == mi && study.runs[i].trial == ti && matches!(study.runs[i].variant, Some((w, _)) if w == vi))
+                    .filter(|&i| {
+                        study.runs[i].model == mi
+                            && study.runs[i].trial == ti
+                            && matches!(study.runs[i].variant, Some((w, _)) if w == vi)
+                    })
                     .collect();
                 let b = super::baseline_index(study, mi, ti);
                 let Some(bd) = &a.data[b] else { continue };
@@ -99,15 +138,35 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
                 let mut active = Vec::new();
                 if let Some(m) = &a.measured[mi][ti] {
                     let ok: Vec<bool> = m.iter().map(|v| v.is_some()).collect();
-                    force.push(solved_series("measured".into(), &x, m.iter().map(|v| v.map_or(f64::NAN, |v| measures::norm(&v))), &ok));
+                    force.push(solved_series(
+                        "measured".into(),
+                        &x,
+                        m.iter().map(|v| v.map_or(f64::NAN, |v| measures::norm(&v))),
+                        &ok,
+                    ));
                 } else {
-                    force.push(solved_series("baseline".into(), &x, bd.joint_force_bw.iter().map(measures::norm), &bd.solved));
+                    force.push(solved_series(
+                        "baseline".into(),
+                        &x,
+                        bd.joint_force_bw.iter().map(measures::norm),
+                        &bd.solved,
+                    ));
                 }
                 for &i in &runs {
                     let Some(d) = &a.data[i] else { continue };
                     let label = a.runs[i].variant.clone();
-                    force.push(solved_series(label.clone(), &x, d.joint_force_bw.iter().map(measures::norm), &d.solved));
-                    active.push(solved_series(label, &x, d.active_muscles.iter().map(|n| *n as f64), &d.solved));
+                    force.push(solved_series(
+                        label.clone(),
+                        &x,
+                        d.joint_force_bw.iter().map(measures::norm),
+                        &d.solved,
+                    ));
+                    active.push(solved_series(
+                        label,
+                        &x,
+                        d.active_muscles.iter().map(|n| *n as f64),
+                        &d.solved,
+                    ));
                 }
                 let id = fig_id(&format!("{}_{ml}_{}", v.name, t.name));
                 sec.figures.push(Figure::Line(LineFigure {
@@ -137,7 +196,13 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
         }
         // box plots: per variant (all models), and per model
         for against in ["baseline", "measured"] {
-            let pick = |r: &super::RunMeasures| if against == "baseline" { r.abs_vs_baseline.clone() } else { r.abs_vs_measured.clone() };
+            let pick = |r: &super::RunMeasures| {
+                if against == "baseline" {
+                    r.abs_vs_baseline.clone()
+                } else {
+                    r.abs_vs_measured.clone()
+                }
+            };
             let groups: Vec<(String, Vec<f64>)> = v
                 .variants
                 .iter()
@@ -167,7 +232,10 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
                 .enumerate()
                 .map(|(mi, (ml, _))| {
                     let s: Vec<f64> = (0..study.runs.len())
-                        .filter(|&i| study.runs[i].model == mi && matches!(study.runs[i].variant, Some((w, _)) if w == vi))
+                        .filter(|&i| {
+                            study.runs[i].model == mi
+                                && matches!(study.runs[i].variant, Some((w, _)) if w == vi)
+                        })
                         .flat_map(|i| pick(&a.runs[i]))
                         .collect();
                     (ml.clone(), s)
@@ -177,7 +245,10 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
             if per_model.len() > 1 {
                 sec.figures.push(Figure::Box(BoxFigure {
                     id: fig_id(&format!("{}_box_{against}_by_model", v.name)),
-                    title: format!("{}: discrepancy against the {against} per subject (all variants)", v.name),
+                    title: format!(
+                        "{}: discrepancy against the {against} per subject (all variants)",
+                        v.name
+                    ),
                     x_label: "subject".into(),
                     y_label: "absolute difference, Eqn 2.41 (BW)".into(),
                     groups: per_model,
@@ -231,17 +302,32 @@ fn emg_figure(
     let t0 = a.data[runs[0]].as_ref()?.times.clone();
     for (muscle, column) in &e.muscles {
         if let Some(c) = emg.column(column) {
-            let y: Vec<f64> = t0.iter().map(|t| measures::interpolate(&emg.times, c, *t).unwrap_or(f64::NAN)).collect();
+            let y: Vec<f64> = t0
+                .iter()
+                .map(|t| measures::interpolate(&emg.times, c, *t).unwrap_or(f64::NAN))
+                .collect();
             let ok: Vec<bool> = y.iter().map(|v| v.is_finite()).collect();
-            series.push(solved_series(format!("{muscle} EMG"), x, y.into_iter(), &ok));
+            series.push(solved_series(
+                format!("{muscle} EMG"),
+                x,
+                y.into_iter(),
+                &ok,
+            ));
         } else {
             eprintln!("warning: {}: no EMG column '{column}'", e.file.display());
         }
         for &i in runs {
             let r = &study.runs[i];
-            let Ok(act) = Storage::read(&r.options.out.join("activations.sto")) else { continue };
+            let Ok(act) = Storage::read(&r.options.out.join("activations.sto")) else {
+                continue;
+            };
             if let (Some(c), Some(d)) = (act.column(muscle), &a.data[i]) {
-                series.push(solved_series(format!("{muscle} {}", a.runs[i].variant), x, c.iter().copied(), &d.solved));
+                series.push(solved_series(
+                    format!("{muscle} {}", a.runs[i].variant),
+                    x,
+                    c.iter().copied(),
+                    &d.solved,
+                ));
             }
         }
     }

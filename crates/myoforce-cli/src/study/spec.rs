@@ -147,14 +147,20 @@ enum VariationSpec {
 pub enum Edit {
     None,
     GrfScale(f64),
-    GrfComponent { axis: usize, factor: f64 },
+    GrfComponent {
+        axis: usize,
+        factor: f64,
+    },
     MusclePoint {
         muscle: String,
         point: usize,
         axis: usize,
         offset_m: f64,
     },
-    Pcsa { factor: f64, muscles: Vec<String> },
+    Pcsa {
+        factor: f64,
+        muscles: Vec<String>,
+    },
     SigmaMax(f64),
 }
 
@@ -177,8 +183,12 @@ impl Edit {
         if !grf.is_empty() {
             for g in grf {
                 if !b.external_loads.iter().any(|l| &l.name == g) {
-                    let names: Vec<&str> = b.external_loads.iter().map(|l| l.name.as_str()).collect();
-                    bail!("grf: '{g}' is not an external load of the trial (it has: {})", names.join(", "));
+                    let names: Vec<&str> =
+                        b.external_loads.iter().map(|l| l.name.as_str()).collect();
+                    bail!(
+                        "grf: '{g}' is not an external load of the trial (it has: {})",
+                        names.join(", ")
+                    );
                 }
             }
         }
@@ -216,7 +226,9 @@ impl Edit {
                     .muscles
                     .iter_mut()
                     .find(|m| &m.name == muscle)
-                    .with_context(|| format!("muscle_point: '{muscle}' is not a muscle of the model"))?;
+                    .with_context(|| {
+                        format!("muscle_point: '{muscle}' is not a muscle of the model")
+                    })?;
                 let n: usize = m.strands.first().map_or(0, |s| s.len());
                 if *point == 0 || *point > n {
                     bail!("muscle_point: muscle '{muscle}' has {n} path points; point = {point} must be 1..{n}");
@@ -313,7 +325,12 @@ pub struct Study {
 }
 
 fn check_label(what: &str, s: &str) -> Result<()> {
-    if s.is_empty() || !s.chars().all(|c| c.is_ascii_alphanumeric() || "-_.+=".contains(c)) || s.starts_with('.') {
+    if s.is_empty()
+        || !s
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.+=".contains(c))
+        || s.starts_with('.')
+    {
         bail!("{what} '{s}' cannot be a folder name: use letters, digits and - _ . + =");
     }
     Ok(())
@@ -374,7 +391,13 @@ fn variants(v: &VariationSpec) -> Result<(String, &'static str, Vec<Variant>)> {
             "grf_scale",
             factors
                 .iter()
-                .map(|k| plain(format!("grf_x{}", label_number(*k)), Some(*k), Edit::GrfScale(*k)))
+                .map(|k| {
+                    plain(
+                        format!("grf_x{}", label_number(*k)),
+                        Some(*k),
+                        Edit::GrfScale(*k),
+                    )
+                })
                 .collect(),
         ),
         VariationSpec::GrfComponent {
@@ -446,7 +469,13 @@ fn variants(v: &VariationSpec) -> Result<(String, &'static str, Vec<Variant>)> {
             "sigma_max",
             values_pa
                 .iter()
-                .map(|s| plain(format!("sigma{}Pa", label_number(*s)), Some(*s), Edit::SigmaMax(*s)))
+                .map(|s| {
+                    plain(
+                        format!("sigma{}Pa", label_number(*s)),
+                        Some(*s),
+                        Edit::SigmaMax(*s),
+                    )
+                })
                 .collect(),
         ),
     })
@@ -478,7 +507,10 @@ pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
     let f: StudyFile = toml::from_str(text).with_context(|| format!("{}", path.display()))?;
     let here = || format!("{}", path.display());
     if f.models.is_empty() {
-        bail!("{}: models = [...] is empty: name at least one model", here());
+        bail!(
+            "{}: models = [...] is empty: name at least one model",
+            here()
+        );
     }
     if f.trial.is_empty() {
         bail!("{}: no [[trial]] tables", here());
@@ -525,15 +557,24 @@ pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
         let ctx = || format!("{}: trial '{name}'", path.display());
         let take = |t: &mut toml::Table, k: &str| t.remove(k);
         let grf: Vec<String> = match take(&mut t, "grf") {
-            Some(v) => v.try_into().with_context(|| format!("{}: grf must be a list of load names", ctx()))?,
+            Some(v) => v
+                .try_into()
+                .with_context(|| format!("{}: grf must be a list of load names", ctx()))?,
             None => Vec::new(),
         };
         let stance_loads: Vec<String> = match take(&mut t, "stance_loads") {
-            Some(v) => v.try_into().with_context(|| format!("{}: stance_loads must be a list of load names", ctx()))?,
+            Some(v) => v
+                .try_into()
+                .with_context(|| format!("{}: stance_loads must be a list of load names", ctx()))?,
             None => grf.clone(),
         };
         let mut measured: Option<Measured> = match take(&mut t, "measured") {
-            Some(v) => Some(v.try_into().with_context(|| format!("{}: measured = {{ file, columns = [x, y, z], unit = \"BW\" | \"N\" }}", ctx()))?),
+            Some(v) => Some(v.try_into().with_context(|| {
+                format!(
+                    "{}: measured = {{ file, columns = [x, y, z], unit = \"BW\" | \"N\" }}",
+                    ctx()
+                )
+            })?),
             None => None,
         };
         if let Some(m) = measured.as_mut() {
@@ -543,7 +584,12 @@ pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
             }
         }
         let mut emg: Option<Emg> = match take(&mut t, "emg") {
-            Some(v) => Some(v.try_into().with_context(|| format!("{}: emg = {{ file, muscles = {{ muscle = \"column\" }} }}", ctx()))?),
+            Some(v) => Some(v.try_into().with_context(|| {
+                format!(
+                    "{}: emg = {{ file, muscles = {{ muscle = \"column\" }} }}",
+                    ctx()
+                )
+            })?),
             None => None,
         };
         if let Some(e) = emg.as_mut() {
@@ -569,11 +615,18 @@ pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
         let (name, kind, vs) = variants(v).with_context(here)?;
         check_label("variation", &name).with_context(here)?;
         if variations.iter().any(|x: &Variation| x.name == name) || name == "baseline" {
-            bail!("{}: variation name '{name}' is used twice (or is 'baseline')", here());
+            bail!(
+                "{}: variation name '{name}' is used twice (or is 'baseline')",
+                here()
+            );
         }
         for (i, x) in vs.iter().enumerate() {
             if vs[..i].iter().any(|o| o.label == x.label) {
-                bail!("{}: variation '{name}' has the variant '{}' twice", here(), x.label);
+                bail!(
+                    "{}: variation '{name}' has the variant '{}' twice",
+                    here(),
+                    x.label
+                );
             }
         }
         variations.push(Variation {
