@@ -536,3 +536,27 @@ fn a_killed_study_resumes_to_the_same_results() {
         );
     }
 }
+
+/// A bad study file is refused before any run, with the file and the entry named.
+#[test]
+fn bad_study_files_are_named() {
+    let dir = temp_dir("bad");
+    for (name, text, want) in [
+        ("kind.toml", "models = [\"HSR\"]\n[[trial]]\nname = \"WN\"\n[[variation]]\nkind = \"wobble\"\nname = \"w\"\n", "wobble"),
+        ("muscle.toml", "models = [\"HSR\"]\n[[trial]]\nname = \"WN\"\n[[variation]]\nkind = \"muscle_point\"\nname = \"m\"\nmuscle = \"no_such\"\npoint = 1\naxes = [\"x\"]\noffsets_m = [0.01]\n", "no_such"),
+        ("axis.toml", "models = [\"HSR\"]\n[[trial]]\nname = \"WN\"\n[[variation]]\nkind = \"grf_component\"\nname = \"g\"\ncomponents = [\"w\"]\nfactors = [1.1]\n", "axis 'w'"),
+    ] {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_myoforce"))
+            .arg("study")
+            .arg(&p)
+            .arg("--out")
+            .arg(dir.join("out"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{name}: accepted");
+        assert!(err.contains(want) && (err.contains(name) || err.contains("run ")), "{name}: {err}");
+    }
+}
