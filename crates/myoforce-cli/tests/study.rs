@@ -1,7 +1,7 @@
 //! `myoforce study`: the chapter-3 findings on the built-in study's numbers (not only its
 //! drawing), and resuming a killed study to the same results, byte for byte (but the timing
 //! fields: `solve_us` of each run's summary.json, `cpu_seconds` of run.json and
-//! study_summary.json, and the CPU-time table).
+//! study_summary.json, and the CPU-time tables, which the report's page also shows).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -393,6 +393,7 @@ fn tables_and_summary() {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("study_summary.json")).unwrap())
             .unwrap();
+    assert!(out.join("tables/active_muscles_shift_WN.csv").exists());
     assert_eq!(s["n_runs"], 4 * 37);
     assert_eq!(s["n_failed"], 0);
     for r in s["runs"].as_array().unwrap() {

@@ -699,6 +699,46 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                 });
             }
         }
+        // active muscles over time, one table per trial (Figs 3.7, 3.14)
+        for (ti, t) in study.trials.iter().enumerate() {
+            let cols: Vec<usize> = (0..study.runs.len())
+                .filter(|&i| {
+                    study.runs[i].trial == ti
+                        && matches!(study.runs[i].variant, Some((w, _)) if w == vi)
+                        && a.data[i].is_some()
+                })
+                .collect();
+            let Some(first) = cols.first().and_then(|&i| a.data[i].as_ref()) else {
+                continue;
+            };
+            let mut header = vec!["time_s".to_string()];
+            header.extend(
+                cols.iter()
+                    .map(|&i| format!("{} {}", a.runs[i].model, a.runs[i].variant)),
+            );
+            let rows = (0..first.times.len())
+                .map(|f| {
+                    let mut row = vec![format!("{:.6}", first.times[f])];
+                    for &i in &cols {
+                        let d = a.data[i].as_ref().expect("filtered above");
+                        row.push(match (d.solved.get(f), d.active_muscles.get(f)) {
+                            (Some(true), Some(n)) => n.to_string(),
+                            _ => String::new(),
+                        });
+                    }
+                    row
+                })
+                .collect();
+            out.push(Csv {
+                id: format!("active_muscles_{}_{}", v.name, t.name),
+                title: format!(
+                    "{}: number of active muscles per frame, trial {} (empty: frame not solved)",
+                    v.name, t.name
+                ),
+                header,
+                rows,
+            });
+        }
         // discrepancies per variant and model (Figs 3.5, 3.11, 3.17, 3.19)
         let mut rows = Vec::new();
         for (ki, k) in v.variants.iter().enumerate() {

@@ -59,6 +59,20 @@ fn solved_series(
     }
 }
 
+/// What the groups of a variation's box plot are.
+fn kind_axis(kind: &str) -> &'static str {
+    match kind {
+        "criteria" => "criterion, design variables",
+        "shift" => "shift parameter x_s (-)",
+        "grf_scale" => "ground reaction force scaled by (-)",
+        "grf_component" => "ground reaction component (lab frame) scaled by (-)",
+        "muscle_point" => "path point moved along its body's axis (cm)",
+        "pcsa" => "PCSA scaled by (-)",
+        "sigma_max" => "sigma_max (MPa)",
+        _ => "variant",
+    }
+}
+
 pub fn build(study: &Study, a: &Analysis) -> Report {
     let mut sections = Vec::new();
     let j = &study.joint;
@@ -154,7 +168,10 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
                 }
                 for &i in &runs {
                     let Some(d) = &a.data[i] else { continue };
-                    let label = a.runs[i].variant.clone();
+                    let label = match study.runs[i].variant {
+                        Some((w, k)) => study.variations[w].variants[k].legend.clone(),
+                        None => a.runs[i].variant.clone(),
+                    };
                     force.push(solved_series(
                         label.clone(),
                         &x,
@@ -212,7 +229,7 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
                         .filter(|&i| study.runs[i].variant == Some((vi, ki)))
                         .flat_map(|i| pick(&a.runs[i]))
                         .collect();
-                    (k.label.clone(), s)
+                    (k.legend.clone(), s)
                 })
                 .filter(|g| !g.1.is_empty())
                 .collect();
@@ -222,7 +239,7 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
             sec.figures.push(Figure::Box(BoxFigure {
                 id: fig_id(&format!("{}_box_{against}", v.name)),
                 title: format!("{}: discrepancy of the {j} contact force against the {against} (all models and trials)", v.name),
-                x_label: v.kind.replace('_', " "),
+                x_label: kind_axis(v.kind).into(),
                 y_label: "absolute difference, Eqn 2.41 (BW)".into(),
                 groups,
             }));
@@ -262,7 +279,7 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
         ..Default::default()
     };
     for t in super::tables(study, a) {
-        if t.id == "runs" {
+        if t.id == "runs" || t.id.starts_with("active_muscles_") {
             continue;
         }
         tsec.tables.push(Table {

@@ -267,8 +267,10 @@ impl Edit {
 /// One variant of a variation.
 #[derive(Clone, Debug)]
 pub struct Variant {
-    /// folder name and legend entry
+    /// folder name
     pub label: String,
+    /// legend entry and box label
+    pub legend: String,
     /// the varied number (x_s, factor, offset in m, Pa), where there is one
     pub value: Option<f64>,
     pub edit: Edit,
@@ -341,8 +343,47 @@ fn label_number(x: f64) -> String {
     s.replace('-', "m")
 }
 
+/// "p = 2, activities", "soft sat. p = 3, activities", "min/max, activities" (Tab 3.3).
+pub fn criterion_legend(r: &CriterionRow) -> String {
+    let c = &r.criterion;
+    let name = if let Some(p) = c.strip_prefix("polynomial:") {
+        format!("p = {p}")
+    } else if let Some(p) = c.strip_prefix("soft-saturation:") {
+        format!("soft sat. p = {p}")
+    } else if c == "linear" {
+        "p = 1".into()
+    } else if c == "quadratic" {
+        "p = 2".into()
+    } else if c.starts_with("minmax") {
+        "min/max".into()
+    } else {
+        c.clone()
+    };
+    let design = match r.design.as_str() {
+        "force" => "forces",
+        "activation" => "activities",
+        "stress" => "stresses",
+        d => d,
+    };
+    format!("{name}, {design}")
+}
+
+fn legend_of(edit: &Edit, label: &str) -> String {
+    match edit {
+        Edit::GrfScale(k) => format!("GRF x {k}"),
+        Edit::GrfComponent { axis, factor } => format!("GRF {} x {factor}", AXES[*axis]),
+        Edit::MusclePoint { axis, offset_m, .. } => {
+            format!("{} {:+} cm", AXES[*axis], offset_m * 100.0)
+        }
+        Edit::Pcsa { factor, .. } => format!("PCSA x {factor}"),
+        Edit::SigmaMax(s) => format!("sigma_max {} MPa", s * 1e-6),
+        Edit::None => label.to_string(),
+    }
+}
+
 fn variants(v: &VariationSpec) -> Result<(String, &'static str, Vec<Variant>)> {
     let plain = |label: String, value: Option<f64>, edit: Edit| Variant {
+        legend: legend_of(&edit, &label),
         label,
         value,
         edit,
@@ -363,6 +404,7 @@ fn variants(v: &VariationSpec) -> Result<(String, &'static str, Vec<Variant>)> {
                         .map_err(|e| anyhow::anyhow!("variation '{name}': {e}"))?;
                     Ok(Variant {
                         label: format!("{}_{}", r.criterion.replace(':', ""), r.design),
+                        legend: criterion_legend(&r),
                         value: None,
                         edit: Edit::None,
                         criterion: Some(r),
@@ -379,6 +421,7 @@ fn variants(v: &VariationSpec) -> Result<(String, &'static str, Vec<Variant>)> {
                 .iter()
                 .map(|x| Variant {
                     label: format!("xs={}", label_number(*x)),
+                    legend: format!("x_s = {x}"),
                     value: Some(*x),
                     edit: Edit::None,
                     criterion: None,
