@@ -741,3 +741,106 @@ pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
         orthoload: f.orthoload.map(|p| dir.join(p)),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use myoforce::model::ExternalLoadSpec;
+    use myoforce::muscle::{MuscleSpec, PathPointSpec};
+
+    fn builder() -> ModelBuilder {
+        let mut b = ModelBuilder::new("m");
+        let load = |name: &str| ExternalLoadSpec {
+            name: name.into(),
+            applied_to: "foot".into(),
+            force_expressed_in: "ground".into(),
+            point_expressed_in: "ground".into(),
+            torque_expressed_in: "ground".into(),
+            times: vec![0.0, 1.0],
+            force: vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]],
+            point: vec![[0.1, 0.2, 0.0], [0.3, 0.2, 0.0]],
+            torque: vec![[0.0, 0.0, 0.5], [0.0, 0.0, 1.0]],
+        };
+        b.external_load(load("grf"));
+        b.external_load(load("other"));
+        b.muscle(MuscleSpec {
+            name: "rf".into(),
+            strands: vec![vec![
+                PathPointSpec::fixed("pelvis", [0.01, 0.02, 0.03]),
+                PathPointSpec::fixed("shank", [0.0, 0.04, 0.0]),
+            ]],
+            pcsa: Some(0.004),
+            max_force: None,
+            min_force: 0.0,
+        });
+        b
+    }
+
+    #[test]
+    fn edits_change_only_what_they_say() {
+        let grf = vec!["grf".to_string()];
+        let mut b = builder();
+        Edit::GrfScale(1.4).apply(&mut b, &grf).unwrap();
+        assert_eq!(
+            b.external_loads[0].force[1],
+            [4.0 * 1.4, 5.0 * 1.4, 6.0 * 1.4]
+        );
+        assert_eq!(b.external_loads[0].torque[1][2], 1.4);
+        assert_eq!(b.external_loads[0].point, builder().external_loads[0].point);
+        assert_eq!(b.external_loads[1].force, builder().external_loads[1].force);
+
+        let mut b = builder();
+        Edit::GrfComponent {
+            axis: 2,
+            factor: 0.9,
+        }
+        .apply(&mut b, &grf)
+        .unwrap();
+        assert_eq!(b.external_loads[0].force[0], [1.0, 2.0, 3.0 * 0.9]);
+        assert_eq!(b.external_loads[1].force[0], [1.0, 2.0, 3.0]);
+
+        let mut b = builder();
+        let e = Edit::MusclePoint {
+            muscle: "rf".into(),
+            point: 1,
+            axis: 0,
+            offset_m: -0.02,
+        };
+        e.apply(&mut b, &grf).unwrap();
+        assert_eq!(
+            b.muscles[0].strands[0][0].location,
+            [0.01 - 0.02, 0.02, 0.03]
+        );
+        assert_eq!(b.muscles[0].strands[0][1].location, [0.0, 0.04, 0.0]);
+        let e = Edit::MusclePoint {
+            muscle: "rf".into(),
+            point: 3,
+            axis: 0,
+            offset_m: 0.02,
+        };
+        let err = e.apply(&mut builder(), &grf).unwrap_err().to_string();
+        assert!(err.contains("'rf' has 2 path points"), "{err}");
+
+        let mut b = builder();
+        Edit::Pcsa {
+            factor: 1.2,
+            muscles: vec![],
+        }
+        .apply(&mut b, &grf)
+        .unwrap();
+        assert!((b.muscles[0].pcsa.unwrap() - 0.0048).abs() < 1e-15);
+        let err = Edit::GrfScale(1.1)
+            .apply(&mut builder(), &["plate".to_string()])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("'plate' is not an external load"), "{err}");
+    }
+
+    #[test]
+    fn tab3_3_has_seven_rows() {
+        let rows = tab3_3_rows();
+        assert_eq!(rows.len(), 7);
+        assert_eq!(criterion_legend(&rows[0]), "p = 1, forces");
+        assert_eq!(criterion_legend(&rows[6]), "min/max, activities");
+    }
+}
