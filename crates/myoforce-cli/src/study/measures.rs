@@ -261,6 +261,23 @@ pub fn orthoload_peaks(dir: &Path) -> Result<Vec<(String, f64)>> {
 mod tests {
     use super::*;
 
+    /// The ten patients' level-walking peaks; H1L's by hand: |(71.79, -28.82, -216.33)| %BW.
+    #[test]
+    fn orthoload_peaks_of_ten_patients() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../../shared/data/orthoload-hipIII-peakHJF-RWTH/Forces");
+        if !dir.exists() {
+            eprintln!("skipped: {} is absent", dir.display());
+            return;
+        }
+        let p = orthoload_peaks(&dir).unwrap();
+        assert_eq!(p.len(), 10);
+        let h1 = p.iter().find(|x| x.0 == "H1L").unwrap().1;
+        let want = (71.78868f64.powi(2) + 28.81991f64.powi(2) + 216.3313f64.powi(2)).sqrt() / 100.0;
+        assert!((h1 - want).abs() < 1e-12, "{h1} vs {want}");
+        assert!(p.iter().all(|x| x.1 > 2.0 && x.1 < 3.0), "{p:?}");
+    }
+
     #[test]
     fn eqns_2_41_to_2_43() {
         let m = [3.0, 0.0, 4.0];

@@ -32,7 +32,7 @@ struct StudyFile {
     title: Option<String>,
     #[serde(default = "default_joint")]
     joint: String,
-    models: Vec<String>,
+    models: Vec<ModelEntry>,
     #[serde(default)]
     baseline: toml::Table,
     trial: Vec<toml::Table>,
@@ -40,6 +40,15 @@ struct StudyFile {
     variation: Vec<VariationSpec>,
     /// folder of OrthoLoad peak hip contact forces (H*_LW.xml) to compare peaks with
     orthoload: Option<PathBuf>,
+}
+
+/// A model: a name (built-in subject, scaled:SUBJECT, or a path) or `{ name, path }`, the
+/// name labelling its folders.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum ModelEntry {
+    Plain(String),
+    Named { name: String, path: String },
 }
 
 fn default_joint() -> String {
@@ -563,7 +572,14 @@ pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
             bail!("{}: [baseline] cannot give `{k}`", here());
         }
     }
-    let models: Vec<(String, String)> = f.models.iter().map(|m| model_entry(m, dir)).collect();
+    let models: Vec<(String, String)> = f
+        .models
+        .iter()
+        .map(|m| match m {
+            ModelEntry::Plain(m) => model_entry(m, dir),
+            ModelEntry::Named { name, path } => (name.clone(), model_entry(path, dir).1),
+        })
+        .collect();
     for (i, (l, _)) in models.iter().enumerate() {
         check_label("model", l).with_context(here)?;
         if models[..i].iter().any(|(o, _)| o == l) {
