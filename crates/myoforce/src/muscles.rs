@@ -34,7 +34,8 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
                     if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
                         length += w[1].arc;
                     } else {
-                        length += segment(model, ws, m, &w[0].point, &w[1].point);
+                        let ends = [(&w[0].point, w[0].in_ground), (&w[1].point, w[1].in_ground)];
+                        length += segment_between(model, ws, m, ends);
                     }
                 }
             }
@@ -142,8 +143,21 @@ pub fn reserve_body_loads(
 
 /// Adds the segment P -> Q to muscle `m`'s column; returns its length.
 fn segment(model: &Model, ws: &mut Workspace, m: usize, p: &PathPoint, q: &PathPoint) -> f64 {
-    let (pg, sp) = point(model, ws, p);
-    let (qg, sq) = point(model, ws, q);
+    let (pg, qg) = (point(model, ws, p).0, point(model, ws, q).0);
+    segment_between(model, ws, m, [(p, pg), (q, qg)])
+}
+
+/// Adds the segment P -> Q to muscle `m`'s column, its direction and length between the
+/// given ground positions of its ends (a wrapped path's `in_ground`), its force acting at the
+/// points; returns its length.
+fn segment_between(
+    model: &Model,
+    ws: &mut Workspace,
+    m: usize,
+    [(p, pg), (q, qg)]: [(&PathPoint, Vector3<f64>); 2],
+) -> f64 {
+    let sp = point(model, ws, p).1;
+    let sq = point(model, ws, q).1;
     let delta = qg - pg;
     let l = delta.norm();
     if l == 0.0 {

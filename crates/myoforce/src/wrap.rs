@@ -26,6 +26,9 @@ use crate::workspace::Workspace;
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
+mod cylinder;
+pub use cylinder::wrap_cylinder;
+
 /// The surface of a wrap object in its own frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum WrapShape {
@@ -157,7 +160,7 @@ impl WrapOutcome {
     }
 }
 
-fn dsign(x: f64) -> i8 {
+pub(crate) fn dsign(x: f64) -> i8 {
     if x >= 0.0 {
         1
     } else {
@@ -185,120 +188,6 @@ fn circle_wrap(r: f64, p: (f64, f64), q: (f64, f64), sense: f64) -> (f64, f64, f
     let a2 = q.1 - sense * aq;
     let arc = wrap_angle(sense * (a2 - a1));
     (a1, a2, arc)
-}
-
-/// The sense of travel around a cylinder with a quadrant on x or y, by OpenSim's choice of
-/// tangent points on the active side: of the first point's two tangent points, the one on the
-/// active side; if both or neither are, the second point's decides; if none of the four is,
-/// the pair whose tangent points lie further apart. Counter-clockwise: true.
-fn constrained_sense(r: f64, p: (f64, f64), q: (f64, f64), quad: &Quadrant) -> bool {
-    let active = |ang: f64| {
-        let c = if quad.axis == 0 { ang.cos() } else { ang.sin() };
-        dsign(r * c) == quad.sign
-    };
-    let ap = (r / p.0).clamp(-1.0, 1.0).acos();
-    let aq = (r / q.0).clamp(-1.0, 1.0).acos();
-    // "a" candidates lie counter-clockwise of their point's direction, "b" clockwise;
-    // (r1a, r2b) is the counter-clockwise path, (r1b, r2a) the clockwise one
-    let (r1a, r1b, r2a, r2b) = (p.1 + ap, p.1 - ap, q.1 + aq, q.1 - aq);
-    match (active(r1a), active(r1b)) {
-        (true, false) => true,
-        (false, true) => false,
-        (true, true) => !active(r2a),
-        (false, false) => {
-            if active(r2a) {
-                false
-            } else if active(r2b) {
-                true
-            } else {
-                // the angles between the tangent points of each pair
-                let between = |a: f64, b: f64| (a - b).cos().clamp(-1.0, 1.0).acos();
-                between(r1a, r2b) > between(r1b, r2a)
-            }
-        }
-    }
-}
-
-/// Wraps the segment p -> q (wrap frame) over a cylinder of axis z.
-pub fn wrap_cylinder(
-    radius: f64,
-    length: f64,
-    quad: &Quadrant,
-    p: &Vector3<f64>,
-    q: &Vector3<f64>,
-) -> WrapOutcome {
-    let r = radius;
-    let rho_p = p.xy().norm();
-    let rho_q = q.xy().norm();
-    if rho_p < r || rho_q < r {
-        return WrapOutcome::InsideRadius;
-    }
-    // closest approach of the line p + t (q - p) to the axis
-    let d = q - p;
-    let d2 = d.xy().norm_squared();
-    let (intersects, near) = if d2 > 1e-30 {
-        let t = -p.xy().dot(&d.xy()) / d2;
-        let near = p + t * d;
-        (near.xy().norm() < r && t > 0.0 && t < 1.0, near)
-    } else {
-        (false, *p)
-    };
-    let constrained = quad.sign != 0;
-    let mandatory = if !constrained {
-        if !intersects {
-            return WrapOutcome::NoWrap;
-        }
-        true
-    } else {
-        let a = quad.axis;
-        if dsign(p[a]) == quad.sign || dsign(q[a]) == quad.sign {
-            if intersects {
-                true
-            } else if dsign(p[a]) != dsign(q[a]) && dsign(near[a]) != quad.sign {
-                false
-            } else {
-                return WrapOutcome::NoWrap;
-            }
-        } else {
-            false
-        }
-    };
-    let pp = (rho_p, p.y.atan2(p.x));
-    let qq = (rho_q, q.y.atan2(q.x));
-    let ccw = circle_wrap(r, pp, qq, 1.0);
-    let cw = circle_wrap(r, pp, qq, -1.0);
-    let use_ccw = if constrained && quad.axis < 2 {
-        constrained_sense(r, pp, qq, quad)
-    } else {
-        ccw.2 <= cw.2
-    };
-    let (a1, a2, arc) = if use_ccw { ccw } else { cw };
-    // unroll: the whole path is one straight line over the horizontal length h
-    let tp = (rho_p * rho_p - r * r).max(0.0).sqrt();
-    let tq = (rho_q * rho_q - r * r).max(0.0).sqrt();
-    let h = tp + r * arc + tq;
-    let dz = q.z - p.z;
-    let (z1, z2) = if h > 0.0 {
-        (p.z + dz * tp / h, p.z + dz * (tp + r * arc) / h)
-    } else {
-        (p.z, q.z)
-    };
-    let half = 0.5 * length;
-    if (z1 < -half || z1 > half) && (z2 < -half || z2 > half) {
-        return WrapOutcome::NoWrap;
-    }
-    let t1 = Vector3::new(r * a1.cos(), r * a1.sin(), z1);
-    let t2 = Vector3::new(r * a2.cos(), r * a2.sin(), z2);
-    let w = Wrapping {
-        t1,
-        t2,
-        arc: (r * arc).hypot(z2 - z1),
-    };
-    if mandatory {
-        WrapOutcome::Mandatory(w)
-    } else {
-        WrapOutcome::Wrapped(w)
-    }
 }
 
 /// Wraps the segment p -> q (wrap frame) over a sphere about the origin.
@@ -379,11 +268,12 @@ pub fn wrap_sphere(
 }
 
 impl WrapObject {
-    /// Wraps the segment p -> q given in the wrap object's frame.
-    pub fn wrap_line(&self, p: &Vector3<f64>, q: &Vector3<f64>) -> WrapOutcome {
+    /// Wraps the segment p -> q given in the wrap object's frame; `single`: the muscle has
+    /// no other wrap (OpenSim then skips the cylinder's tangency adjustment).
+    pub fn wrap_line(&self, p: &Vector3<f64>, q: &Vector3<f64>, single: bool) -> WrapOutcome {
         match self.shape {
             WrapShape::Cylinder { radius, length } => {
-                wrap_cylinder(radius, length, &self.quadrant, p, q)
+                wrap_cylinder(radius, length, &self.quadrant, p, q, single)
             }
             WrapShape::Sphere { radius } => wrap_sphere(radius, &self.quadrant, p, q),
         }
@@ -403,13 +293,23 @@ impl WrapObject {
 /// One point of a wrapped path.
 #[derive(Debug, Clone)]
 pub struct WrappedPoint {
+    /// the point on its body (a tangent point: fixed on the wrap object's body); the path's
+    /// force acts here
     pub point: PathPoint,
     /// index of the original point in the strand, `None` for a tangent point
     pub original: Option<usize>,
     /// the muscle's wrap (index into its list) a tangent point belongs to
     pub wrap: Option<usize>,
+    /// the second tangent point of its wrap
+    pub second: bool,
     /// m, for the second tangent point of a wrap: the length over the surface from the first
     pub arc: f64,
+    /// m, the point in ground as the straight segments and their directions take it. For a
+    /// tangent point of a muscle with several wraps this is where OpenSim first evaluated it
+    /// during the wrapping passes: its path point caches the ground position at the first
+    /// evaluation and the later passes, which move the point, do not refresh it. The
+    /// wrapping itself works with the current points.
+    pub in_ground: Vector3<f64>,
 }
 
 /// m, a path point in ground at the frame's coordinates.
@@ -439,23 +339,53 @@ fn to_body_frame(
     }
 }
 
-/// m, the length of a wrapped path: straight segments, and the arcs between the two tangent
-/// points of a wrap.
-pub fn path_length(model: &Model, ws: &Workspace, path: &[WrappedPoint]) -> f64 {
+/// m, the length of a wrapped path: straight segments (between the points' `in_ground`),
+/// and the arcs between the two tangent points of a wrap.
+pub fn path_length(path: &[WrappedPoint]) -> f64 {
     let mut l = 0.0;
     for w in path.windows(2) {
         if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
             l += w[1].arc;
         } else {
-            l += (in_ground(model, ws, &w[1].point) - in_ground(model, ws, &w[0].point)).norm();
+            l += (w[1].in_ground - w[0].in_ground).norm();
         }
     }
     l
 }
 
+/// The ground positions OpenSim's tangent points hold once first evaluated (per wrap: first
+/// and second point).
+struct Evaluated(Vec<[Option<Vector3<f64>>; 2]>);
+
+impl Evaluated {
+    /// m, point k of the path in ground as a distance takes it.
+    fn at(&mut self, model: &Model, ws: &Workspace, p: &WrappedPoint) -> Vector3<f64> {
+        match p.wrap {
+            None => in_ground(model, ws, &p.point),
+            Some(w) => {
+                *self.0[w][p.second as usize].get_or_insert_with(|| in_ground(model, ws, &p.point))
+            }
+        }
+    }
+
+    /// m, the path's length as OpenSim's passes measure it.
+    fn length(&mut self, model: &Model, ws: &Workspace, path: &[WrappedPoint]) -> f64 {
+        let mut l = 0.0;
+        for w in path.windows(2) {
+            if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
+                l += w[1].arc;
+            } else {
+                l += (self.at(model, ws, &w[1]) - self.at(model, ws, &w[0])).norm();
+            }
+        }
+        l
+    }
+}
+
 /// The path of one strand at the frame's positions: its active points with the tangent
 /// points of the wraps inserted (OpenSim's GeometryPath wrapping pass: with two or more wraps
-/// up to 8 passes, until the length changes by less than 0.5 mm).
+/// up to 8 passes, until the length changes by less than 0.5 mm; each wrap over the segment
+/// of its range it must wrap, or else over the one of least length change).
 pub fn wrapped_path(
     model: &Model,
     ws: &Workspace,
@@ -470,18 +400,21 @@ pub fn wrapped_path(
             point: p.clone(),
             original: Some(k),
             wrap: None,
+            second: false,
             arc: 0.0,
+            in_ground: in_ground(model, ws, p),
         })
         .collect();
     if wraps.is_empty() || path.len() < 2 {
         return path;
     }
     let n = wraps.len();
+    let mut evaluated = Evaluated(vec![[None, None]; n]);
     let mut order: Vec<usize> = (0..n).collect();
     let max_passes = if n < 2 { 1 } else { 8 };
     let mut last_length = f64::INFINITY;
     let mut result = vec![0u8; n]; // 0 no wrap, 1 inside radius, 2 wrapped, 3 mandatory
-    for pass in 0..max_passes {
+    'passes: for pass in 0..max_passes {
         for i in 0..n {
             let wi = order[i];
             result[i] = 0;
@@ -494,16 +427,25 @@ pub fn wrapped_path(
             let last = strand.len() - 1;
             let s = pw.start.unwrap_or(0).min(last);
             let e = pw.end.unwrap_or(last).min(last);
+            // OpenSim stops wrapping the path where a wrap's range holds no active point
             let Some(smp) = (s..=e).find(|&k| strand[k].is_active(&ws.q)) else {
-                continue;
+                break 'passes;
             };
             let Some(emp) = (s..=e).rev().find(|&k| strand[k].is_active(&ws.q)) else {
-                continue;
+                break 'passes;
             };
             let start = path.iter().position(|x| x.original == Some(smp));
             let end = path.iter().position(|x| x.original == Some(emp));
             let (Some(start), Some(end)) = (start, end) else {
-                continue;
+                break 'passes;
+            };
+            let to_wrap_frame = |g: &Vector3<f64>| obj.from_body(&to_body_frame(model, ws, obj.body, g));
+            let to_ground = |x: &Vector3<f64>| match obj.body {
+                None => obj.to_body(x),
+                Some(b) => {
+                    ws.com_in_ground[b]
+                        + ws.rot_in_ground[b] * (obj.to_body(x) - model.bodies[b].mass_center_in_body)
+                }
             };
             let mut best: Option<(usize, Wrapping)> = None;
             let mut min_change = f64::INFINITY;
@@ -512,12 +454,9 @@ pub fn wrapped_path(
                 if path[a].wrap.is_some() && path[a].wrap == path[b].wrap {
                     continue;
                 }
-                let pa = in_ground(model, ws, &path[a].point);
-                let pb = in_ground(model, ws, &path[b].point);
-                let wa = obj.from_body(&to_body_frame(model, ws, obj.body, &pa));
-                let wb = obj.from_body(&to_body_frame(model, ws, obj.body, &pb));
-                let outcome = obj.wrap_line(&wa, &wb);
-                match outcome {
+                let wa = to_wrap_frame(&in_ground(model, ws, &path[a].point));
+                let wb = to_wrap_frame(&in_ground(model, ws, &path[b].point));
+                match obj.wrap_line(&wa, &wb, n == 1) {
                     WrapOutcome::Mandatory(w) => {
                         result[i] = 3;
                         best = Some((a, w));
@@ -525,7 +464,14 @@ pub fn wrapped_path(
                     }
                     WrapOutcome::Wrapped(w) => {
                         result[i] = 2;
-                        let change = w.length(&wa, &wb) - (wb - wa).norm();
+                        let (ga, gb) = (
+                            evaluated.at(model, ws, &path[a]),
+                            evaluated.at(model, ws, &path[b]),
+                        );
+                        let wrapped = (ga - to_ground(&w.t1)).norm()
+                            + w.arc
+                            + (gb - to_ground(&w.t2)).norm();
+                        let change = wrapped - (gb - ga).norm();
                         if change < min_change {
                             min_change = change;
                             best = Some((a, w));
@@ -537,27 +483,25 @@ pub fn wrapped_path(
             }
             if let Some((a, w)) = best {
                 let fixed = |x: &Vector3<f64>| PathPoint::fixed(obj.body, obj.to_body(x));
-                path.insert(
-                    a + 1,
-                    WrappedPoint {
-                        point: fixed(&w.t1),
-                        original: None,
-                        wrap: Some(wi),
-                        arc: 0.0,
-                    },
-                );
-                path.insert(
-                    a + 2,
-                    WrappedPoint {
-                        point: fixed(&w.t2),
-                        original: None,
-                        wrap: Some(wi),
-                        arc: w.arc,
-                    },
-                );
+                for (k, (t, second, arc)) in [(w.t1, false, 0.0), (w.t2, true, w.arc)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    path.insert(
+                        a + 1 + k,
+                        WrappedPoint {
+                            point: fixed(&t),
+                            original: None,
+                            wrap: Some(wi),
+                            second,
+                            arc,
+                            in_ground: to_ground(&t),
+                        },
+                    );
+                }
             }
         }
-        let length = path_length(model, ws, &path);
+        let length = evaluated.length(model, ws, &path);
         if (length - last_length).abs() < 0.0005 {
             break;
         }
@@ -566,6 +510,9 @@ pub fn wrapped_path(
             order.swap(0, 1);
             path.retain(|x| x.wrap != Some(0));
         }
+    }
+    for p in path.iter_mut() {
+        p.in_ground = evaluated.at(model, ws, p);
     }
     path
 }
