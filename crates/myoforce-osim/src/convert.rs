@@ -612,10 +612,15 @@ pub fn convert(
             " (disabled in the file)"
         };
         match &c.coupler {
+            Some(k) if c.enabled => {
+                if let Err(why) = crate::coupler::convert_coupler(&c.name, k, &mut b) {
+                    report.skip(component, why);
+                }
+            }
             Some(k) => report.skip(
                 component,
                 format!(
-                    "couples '{}' to {}{state}: not expressed in the engine; '{}' is driven by the motion like any other coordinate (OpenSim's inverse dynamics ignores constraints too)",
+                    "couples '{}' to {}{state}: '{}' is driven by the motion like any other coordinate",
                     k.dependent,
                     k.independent.join(", "),
                     k.dependent

@@ -35,6 +35,7 @@
 
 pub mod actuators;
 pub mod convert;
+mod coupler;
 pub mod loads;
 pub mod read;
 pub mod setup;

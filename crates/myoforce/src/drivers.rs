@@ -299,6 +299,9 @@ fn prepare_samples(
             }
             continue;
         }
+        if model.coupler_of(c).is_some() {
+            continue; // follows its coupler, below
+        }
         let column = series
             .columns
             .iter()
@@ -356,6 +359,7 @@ fn prepare_samples(
             qdd[f * nc + c] = d2[i];
         }
     }
+    crate::coupler::drive_dependents(model, nc, &mut q, &mut qd, &mut qdd);
     Ok(Drivers {
         times: selected.iter().map(|&i| grid[i]).collect(),
         n_coordinates: nc,

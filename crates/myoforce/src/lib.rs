@@ -10,6 +10,7 @@
 // Index loops over several arrays at once are the clearest form of the numerical kernels here.
 #![allow(clippy::needless_range_loop)]
 
+pub mod coupler;
 pub mod dense;
 pub mod drivers;
 pub mod equilibrium;

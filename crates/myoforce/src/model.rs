@@ -183,6 +183,8 @@ pub struct Model {
     pub reserves: Vec<Reserve>,
     /// Pa, maximal muscle stress (f_max = sigma_max PCSA), if the model gives one
     pub sigma_max: Option<f64>,
+    /// coordinates that follow functions of others (crate::coupler)
+    pub couplers: Vec<crate::coupler::CoordinateCoupler>,
 }
 
 impl Model {
@@ -388,6 +390,8 @@ pub struct ModelBuilder {
     pub sigma_max: Option<f64>,
     /// multiplies every PCSA (e.g. scaling to the subject's body mass, dissertation 4.8)
     pub pcsa_scale: f64,
+    /// coordinate couplers (crate::coupler)
+    pub couplers: Vec<crate::coupler::CouplerSpec>,
 }
 
 fn unit(v: [f64; 3], joint: &str, what: &str) -> Result<Vector3<f64>, ModelError> {
@@ -439,6 +443,7 @@ impl ModelBuilder {
             body_actuators: Vec::new(),
             sigma_max: None,
             pcsa_scale: 1.0,
+            couplers: Vec::new(),
         }
     }
 
@@ -650,6 +655,7 @@ impl ModelBuilder {
         let (wrap_objects, muscle_wraps) = crate::wrap::build(self, &body_of, &muscles)?;
         let mut reserves = self.build_reserves(&coord_names)?;
         self.build_body_actuators(&body_pos, &new_index, &mut reserves)?;
+        let couplers = crate::coupler::build(&self.couplers, &coordinates)?;
         Ok(Model {
             name: self.name.clone(),
             gravity: Vector3::from(self.gravity),
@@ -664,6 +670,7 @@ impl ModelBuilder {
             muscle_wraps,
             reserves,
             sigma_max: self.sigma_max,
+            couplers,
         })
     }
 }

@@ -212,6 +212,7 @@ pub fn run_with_cuts(
             Ok(sol) => {
                 problem.forces(&sol.z, &mut forces);
                 reduce::reactions(ws, &forces);
+                crate::coupler::couple_multipliers(model, ws);
                 for k in 0..nj {
                     out.joint_loads[f * nj + k] = reactions::joint_load(model, ws, k);
                 }

@@ -4,7 +4,8 @@
 //! R lambda = d_lead - C_lead f (Eqn 2.27).
 //!
 //! C_R is the transpose of the constraint Jacobian without the rows of the drivers that the
-//! muscles balance (Eqn 2.13).
+//! muscles balance (Eqn 2.13); a coordinate coupler's column replaces its dependent driver's
+//! (crate::coupler).
 
 use crate::model::Model;
 use crate::workspace::Workspace;
@@ -102,6 +103,7 @@ pub fn reduce(model: &Model, ws: &mut Workspace) -> Result<(), ReduceError> {
             ws.reaction_qr[(k, c)] = ws.jacobian[(row, k)];
         }
     }
+    crate::coupler::couple_reaction_columns(model, ws);
     householder_qr(&mut ws.reaction_qr, &mut ws.reaction_tau).map_err(|c| ReduceError {
         column: c,
         joint: model.joints[ws.kept_rows[c] / 6].name.clone(),

@@ -3,6 +3,11 @@
 //! (the length gradient through the tangent points, with the load on the wrap object's body)
 //! against finite differences of the length on a chain whose middle body carries the
 //! cylinder, tilted, the path running from ground to the last body.
+//!
+//! The cylinder follows OpenSim's WrapCylinder, which is exact where the path runs
+//! perpendicular to the axis; a helical wrap is a path over the surface no shorter than the
+//! geodesic, and its column (OpenSim's moment arm: the tangent points held on the wrap
+//! object's body) is the gradient of the length with the tangent points held.
 
 use myoforce::model::{
     BodySpec, CoordinateSpec, Frame, JointKindSpec, JointSpec, Model, ModelBuilder, GROUND,
@@ -89,6 +94,13 @@ fn pulley() -> Model {
         ],
     ));
     b.muscle(muscle(
+        "ring",
+        vec![
+            PathPointSpec::fixed(GROUND, [-0.1, 0.0, 0.0]),
+            PathPointSpec::fixed("arm", [0.1, 0.0, 0.0]),
+        ],
+    ));
+    b.muscle(muscle(
         "great_circle",
         vec![
             PathPointSpec::fixed(GROUND, [-0.1, 0.0, 0.0]),
@@ -115,6 +127,7 @@ fn pulley() -> Model {
         "all",
     ));
     b.path_wraps.push(path_wrap("helix", "cyl"));
+    b.path_wraps.push(path_wrap("ring", "cyl"));
     b.path_wraps.push(path_wrap("great_circle", "ball"));
     b.build().expect("valid model")
 }
@@ -129,6 +142,7 @@ fn pulley_lengths_and_moment_arms_match_the_closed_form() {
     // the chord between the points is within R of the axis for |q| < q_hit
     let q_hit = 2.0 * (R / 0.1).asin();
     let (mut helix_wrapped, mut sphere_wrapped) = (0, 0);
+    let mut worst_excess = 0.0f64;
     for k in 0..=60 {
         let q = -1.2 + 0.035 * k as f64;
         ws.q[0] = q;
@@ -145,15 +159,18 @@ fn pulley_lengths_and_moment_arms_match_the_closed_form() {
             let dp = Vector3::new(-0.1 * q.sin(), 0.1 * q.cos(), 0.0);
             (l, -d.dot(&dp) / l)
         };
-        // helix over +y: wraps for every q < q_hit (for q < 0 the path passes below the
-        // axis and the quadrant makes it go round over the top): the unrolled length
-        let helix = if q < q_hit {
-            helix_wrapped += 1;
+        // over +y: wraps for every q < q_hit (for q < 0 the path passes below the axis and
+        // the quadrant makes it go round over the top): the unrolled length of the geodesic
+        let geodesic = |dz: f64| {
             let h = 2.0 * t + R * (PI - q - 2.0 * alpha);
-            let l = h.hypot(DZ);
+            let l = h.hypot(dz);
             (l, R * h / l)
+        };
+        let (ring, helix) = if q < q_hit {
+            helix_wrapped += 1;
+            (geodesic(0.0), geodesic(DZ))
         } else {
-            straight(DZ)
+            (straight(0.0), straight(DZ))
         };
         // great circle: wraps while the chord hits the sphere, on the shorter side
         let sphere = if q.abs() < q_hit {
@@ -162,7 +179,7 @@ fn pulley_lengths_and_moment_arms_match_the_closed_form() {
         } else {
             straight(0.0)
         };
-        for (m, (l, a)) in [helix, sphere].iter().enumerate() {
+        for (m, (l, a)) in [(1, ring), (2, sphere)] {
             assert!(
                 (ws.muscle_length[m] - l).abs() < 1e-12,
                 "{} at q = {q}: length {} vs {l}",
@@ -176,7 +193,18 @@ fn pulley_lengths_and_moment_arms_match_the_closed_form() {
                 arms[m]
             );
         }
+        // the helix: a path over the surface, no shorter than the geodesic; OpenSim's
+        // tangent points (cross-section tangents slid onto a plane) come within 0.2 mm here
+        let excess = ws.muscle_length[0] - helix.0;
+        worst_excess = worst_excess.max(excess);
+        assert!(
+            (-1e-12..2e-4).contains(&excess),
+            "helix at q = {q}: length {} vs the geodesic's {}",
+            ws.muscle_length[0],
+            helix.0
+        );
     }
+    println!("helix: longest over the geodesic by {worst_excess:.2e} m");
     assert!(helix_wrapped > 30 && helix_wrapped < 60, "{helix_wrapped}");
     assert!(
         sphere_wrapped > 10 && sphere_wrapped < 40,
@@ -258,6 +286,29 @@ fn lengths(model: &Model, ws: &mut Workspace, q: &[f64]) -> Vec<f64> {
     ws.muscle_length.to_vec()
 }
 
+/// m, the lengths of the given wrapped paths at the workspace's positions, their points
+/// (tangent points included) held on their bodies and their surface arcs as they were.
+fn held_lengths(model: &Model, ws: &Workspace, paths: &[Vec<myoforce::wrap::WrappedPoint>]) -> Vec<f64> {
+    let at = |p: &myoforce::muscle::PathPoint| {
+        let x = p.location(&ws.q);
+        p.body.map_or(x, |b| ws.point_in_ground(model, b, &x))
+    };
+    paths
+        .iter()
+        .map(|path| {
+            path.windows(2)
+                .map(|w| {
+                    if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
+                        w[1].arc
+                    } else {
+                        (at(&w[1].point) - at(&w[0].point)).norm()
+                    }
+                })
+                .sum()
+        })
+        .collect()
+}
+
 #[test]
 fn wrapped_columns_match_finite_differences_of_the_length() {
     let model = chain();
@@ -282,19 +333,30 @@ fn wrapped_columns_match_finite_differences_of_the_length() {
         let rates: Vec<f64> = (0..2)
             .map(|m| ws.actuator_columns.column(m).dot(&ws.velocity))
             .collect();
+        let mut paths = Vec::new();
         for (m, count) in wrapped.iter_mut().enumerate() {
             let strand = &model.muscles[m].strands[0];
             let path = myoforce::wrap::wrapped_path(&model, &ws, &model.muscle_wraps[m], strand);
             if path.len() == 4 {
                 *count += 1;
             }
+            paths.push(path);
         }
         let step =
             |sign: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(a, b)| a + sign * h * b).collect() };
         let lp = lengths(&model, &mut ws, &step(1.0));
+        let hp = held_lengths(&model, &ws, &paths);
         let lm = lengths(&model, &mut ws, &step(-1.0));
+        let hm = held_lengths(&model, &ws, &paths);
         for m in 0..2 {
-            let fd = (lp[m] - lm[m]) / (2.0 * h);
+            // the sphere's wrap is the geodesic: the column is the gradient of the length
+            // (envelope theorem); the cylinder's (OpenSim's construction) is the gradient of
+            // the length with its tangent points held on the thigh
+            let fd = if m == 0 {
+                (hp[m] - hm[m]) / (2.0 * h)
+            } else {
+                (lp[m] - lm[m]) / (2.0 * h)
+            };
             assert!(
                 (fd - rates[m]).abs() < 1e-7,
                 "{} at {q:?}: column . v = {} vs finite difference {fd}",

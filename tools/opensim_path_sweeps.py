@@ -1,0 +1,127 @@
+"""Muscle lengths and moment arms over a sweep of each coordinate, by OpenSim 4.6, for the test
+crates/myoforce-osim/tests/path_sweeps.rs: Gait2392, Rajagopal2016 (WrapCylinders, patella
+coupled to the knee) and Arm26 (WrapCylinders, WrapEllipsoids). Every unlocked coordinate that
+some muscle crosses is swept over its range (the others at their defaults, the model
+assembled so that coupled coordinates follow); at every pose, every muscle's length
+(Muscle.getLength) and its moment arm (Muscle.computeMomentArm) about every coordinate it
+crosses. A coordinate a CoordinateCouplerConstraint makes dependent is not swept nor asked
+about: its muscles are asked about the coupler's independent coordinate, as OpenSim's moment
+arm carries the coupling. Called by tools/opensim_references.py; runs alone too:
+
+    python3 tools/opensim_path_sweeps.py [OUTDIR]
+"""
+import os
+import sys
+
+import opensim as osim
+
+# poses per swept coordinate
+STEPS = 7
+
+MODELS = [
+    ("gait2392", os.path.join("osm-Models", "Gait2392_Simbody", "gait2392_thelen2003muscle.osim")),
+    ("rajagopal2016", os.path.join("osm-Models", "Rajagopal", "Rajagopal2016.osim")),
+    ("arm26", os.path.join("osm-Models", "Arm26", "arm26.osim")),
+]
+
+
+def coupled(model):
+    """dependent coordinate -> independent coordinate, of the model's coupler constraints"""
+    out = {}
+    cs = model.getConstraintSet()
+    for i in range(cs.getSize()):
+        c = osim.CoordinateCouplerConstraint.safeDownCast(cs.get(i))
+        if c is None or not c.get_isEnforced():
+            continue
+        names = c.getIndependentCoordinateNames()
+        if names.getSize() == 1:
+            out[c.getDependentCoordinateName()] = names.get(0)
+    return out
+
+
+def crossed_coordinates(model, muscle, dependent):
+    """the coordinates between the bodies of a muscle's path points, a dependent coordinate
+    replaced by its independent one"""
+    chains = {}
+    joints = model.getJointSet()
+    parent_of = {}
+    for j in range(joints.getSize()):
+        jt = joints.get(j)
+        child = jt.getChildFrame().findBaseFrame().getName()
+        parent = jt.getParentFrame().findBaseFrame().getName()
+        names = [jt.get_coordinates(k).getName() for k in range(jt.numCoordinates())]
+        parent_of[child] = (parent, names)
+
+    def chain(body):
+        if body not in chains:
+            if body in parent_of:
+                parent, names = parent_of[body]
+                chains[body] = set(names) | chain(parent)
+            else:
+                chains[body] = set()
+        return chains[body]
+
+    pps = muscle.getGeometryPath().getPathPointSet()
+    sets = [chain(pps.get(k).getParentFrame().findBaseFrame().getName()) for k in range(pps.getSize())]
+    cross = set.union(*sets) - set.intersection(*sets)
+    out = set()
+    for c in cross:
+        out.add(dependent.get(c, c))
+    return out
+
+
+def write_model(root, out, name, rel):
+    model = osim.Model(os.path.join(root, rel))
+    state = model.initSystem()
+    coords = model.getCoordinateSet()
+    cnames = [coords.get(i).getName() for i in range(coords.getSize())]
+    dependent = coupled(model)
+    muscles = model.getMuscles()
+    mnames = [muscles.get(i).getName() for i in range(muscles.getSize())]
+    crossed = {m: sorted(crossed_coordinates(model, muscles.get(m), dependent)) for m in mnames}
+    swept = [c for c in cnames
+             if c not in dependent and not coords.get(c).getDefaultLocked()
+             and any(c in crossed[m] for m in mnames)]
+    poses = [{}]
+    for c in swept:
+        co = coords.get(c)
+        lo, hi = co.getRangeMin(), co.getRangeMax()
+        for k in range(STEPS):
+            poses.append({c: lo + (hi - lo) * k / (STEPS - 1)})
+    columns = list(cnames)
+    for m in mnames:
+        columns.append(m + "_length")
+        columns += [m + "_arm_" + c for c in crossed[m]]
+    rows = []
+    for t, pose in enumerate(poses):
+        for c in cnames:
+            coords.get(c).setValue(state, pose.get(c, coords.get(c).getDefaultValue()), False)
+        model.assemble(state)
+        model.realizePosition(state)
+        row = [float(t)] + [coords.get(c).getValue(state) for c in cnames]
+        for m in mnames:
+            mu = muscles.get(m)
+            row.append(mu.getLength(state))
+            row += [mu.computeMomentArm(state, coords.get(c)) for c in crossed[m]]
+        rows.append(row)
+    path = os.path.join(out, "%s_path_sweep_opensim4.6.sto" % name)
+    with open(path, "w") as f:
+        f.write("muscle path sweep of %s\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n"
+                % (rel, len(rows), len(columns) + 1))
+        f.write("\t".join(["time"] + columns) + "\n")
+        for row in rows:
+            f.write("\t".join("%.15g" % v for v in row) + "\n")
+    print("wrote", path, "(%d poses, %d muscles, swept: %s)" % (len(rows), len(mnames), " ".join(swept)))
+
+
+def write(root, out):
+    for name, rel in MODELS:
+        write_model(root, out, name, rel)
+
+
+if __name__ == "__main__":
+    here = os.path.dirname(os.path.abspath(__file__))
+    root = os.path.abspath(os.path.join(here, "..", "..", "shared", "data"))
+    out = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "target", "opensim-references"))
+    os.makedirs(out, exist_ok=True)
+    write(root, out)
