@@ -183,3 +183,9 @@ sys.path.insert(0, here)
 import opensim_wrapping_references  # noqa: E402
 
 opensim_wrapping_references.write(root, out)
+
+# Every muscle's length and moment arms over a sweep of each coordinate (Gait2392,
+# Rajagopal2016, Arm26).
+import opensim_path_sweeps  # noqa: E402
+
+opensim_path_sweeps.write(root, out)

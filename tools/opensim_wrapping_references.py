@@ -64,8 +64,8 @@ def write(root, out):
             row.append(mu.getLength(state))
             # the moment arm -dl/dq by central differences of OpenSim's length (the other
             # coordinates held), and OpenSim's MomentArmSolver (a unit tension's generalized
-            # force through its tangent points, which differs from -dl/dq by up to ~1 mm here
-            # as its cylinder tangent points are approximate)
+            # force through its tangent points, which differs from -dl/dq by up to ~1 mm here:
+            # its cylinder tangent points are not those of the shortest path)
             for c in arm_coords(m):
                 co = coords.get(c)
                 q0 = co.getValue(state)
@@ -91,8 +91,8 @@ def write(root, out):
 
 def write_pulley(out):
     """A pin about z with seven wrap objects on ground (spheres and cylinders, quadrants,
-    tilts), one muscle over each, written as an .osim by OpenSim itself; lengths and -dl/dq
-    (central differences) over a full turn of the pin."""
+    tilts), one muscle over each, written as an .osim by OpenSim itself; lengths, -dl/dq
+    (central differences) and computeMomentArm over a full turn of the pin."""
     model = osim.Model()
     model.setName("wrap_pulley")
     model.setGravity(osim.Vec3(0, -9.80665, 0))
@@ -147,9 +147,9 @@ def write_pulley(out):
             q.setValue(state, v + H); model.realizePosition(state); lp = f.getLength(state)
             q.setValue(state, v - H); model.realizePosition(state); lm = f.getLength(state)
             q.setValue(state, v); model.realizePosition(state)
-            row += [l, -(lp - lm) / (2 * H)]
+            row += [l, -(lp - lm) / (2 * H), f.computeMomentArm(state, q)]
         rows.append(row)
-    cols = ["q"] + sum([[n + "_length", n + "_arm_q"] for n in names], [])
+    cols = ["q"] + sum([[n + "_length", n + "_arm_q", n + "_solver_q"] for n in names], [])
     with open(os.path.join(out, "wrap_pulley_opensim4.6.sto"), "w") as fo:
         fo.write("wrap pulley\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(rows), len(cols) + 1))
         fo.write("\t".join(["time"] + cols) + "\n")

@@ -12,29 +12,12 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-/// m: lengths and moment arms (-dl/dq) to 0.1 mm, where OpenSim's path is the geodesic
+/// m: lengths and moment arms (OpenSim's MomentArmSolver) to 0.1 mm. The moment arm is the
+/// generalized force of a unit tension through the tangent points held on the wrap object's
+/// body, as OpenSim's; its cylinder tangent points are not those of the shortest path, so
+/// -dl/dq (central differences of OpenSim's lengths, also in the results) differs from it by
+/// up to ~1 mm and is only reported.
 const TOLERANCE: f64 = 1e-4;
-/// m: the adductors and the short biceps run along their femur-shaft cylinders (strongly
-/// helical wraps), where OpenSim's tangent points are an approximation (preliminary tangents
-/// slid along the axis, tangency to a threshold): its paths are up to 0.23 mm longer than the
-/// geodesic and its -dl/dq differs by up to 0.44 mm (measured)
-const HELICAL_TOLERANCE: f64 = 5e-4;
-const HELICAL: [&str; 7] = [
-    "addbrev_r",
-    "addlong_r",
-    "addmagDist_r",
-    "addmagIsch_r",
-    "addmagMid_r",
-    "addmagProx_r",
-    "bfsh_r",
-];
-/// the gastrocnemii wrap over two cylinders; OpenSim's passes over the two objects stop when
-/// the length changes by less than 0.5 mm, and its lengths there are not those of its own
-/// path points (shorter than the sum of their distances at the default pose, its -dl/dq
-/// about the knee near 0 where its MomentArmSolver gives 1.8 cm): their lengths are compared
-/// to 1 cm and their moment arms only reported
-const TWO_WRAPS: [&str; 2] = ["gaslat_r", "gasmed_r"];
-const TWO_WRAPS_LENGTH_TOLERANCE: f64 = 1e-2;
 
 #[test]
 fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
@@ -88,14 +71,7 @@ fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
             if err > worst_length.0 {
                 worst_length = (err, format!("{name} at row {row}"));
             }
-            let tol = if TWO_WRAPS.contains(&name.as_str()) {
-                TWO_WRAPS_LENGTH_TOLERANCE
-            } else if HELICAL.contains(&name.as_str()) {
-                HELICAL_TOLERANCE
-            } else {
-                TOLERANCE
-            };
-            if err >= tol {
+            if err >= TOLERANCE {
                 failures.push(format!(
                     "row {row}: {name} length {} vs OpenSim {want}",
                     ws.muscle_length[m]
@@ -109,31 +85,16 @@ fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
             let c = model.coordinate_index(coord).unwrap();
             muscles::moment_arms(&mut ws, c, &mut arms);
             let m = index(name);
-            let want = reference.column(label).unwrap()[row];
+            let dl_dq = reference.column(label).unwrap()[row];
+            let want = reference.column(&format!("{name}_solver_{coord}")).unwrap()[row];
             let err = (arms[m] - want).abs();
-            if TWO_WRAPS.contains(&name) {
-                let e = per_muscle.iter_mut().find(|x| x.0 == name).unwrap();
-                e.2 = e.2.max(err);
-                let solver = reference.column(&format!("{name}_solver_{coord}")).unwrap()[row];
-                e.3 = e.3.max((arms[m] - solver).abs());
-                continue;
-            }
-            let solver = reference.column(&format!("{name}_solver_{coord}")).unwrap()[row];
-            let e = per_muscle.iter_mut().find(|x| x.0 == name).unwrap();
-            e.3 = e.3.max((arms[m] - solver).abs());
             let e = per_muscle.iter_mut().find(|x| x.0 == name).unwrap();
             e.2 = e.2.max(err);
+            e.3 = e.3.max((arms[m] - dl_dq).abs());
             if err > worst_arm.0 {
                 worst_arm = (err, format!("{name} about {coord} at row {row}"));
             }
-            let tol = if TWO_WRAPS.contains(&name) {
-                f64::INFINITY
-            } else if HELICAL.contains(&name) {
-                HELICAL_TOLERANCE
-            } else {
-                TOLERANCE
-            };
-            if err >= tol {
+            if err >= TOLERANCE {
                 failures.push(format!(
                     "row {row}: {name} moment arm about {coord} {} vs OpenSim {want}",
                     arms[m]
@@ -153,7 +114,7 @@ fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
     );
     for (name, l, a, solver) in &per_muscle {
         println!(
-            "  {name}: worst length error {l:.2e} m, moment arm (-dl/dq) {a:.2e} m, vs OpenSim's MomentArmSolver {solver:.2e} m"
+            "  {name}: worst length error {l:.2e} m, moment arm {a:.2e} m (vs -dl/dq: {solver:.2e} m)"
         );
     }
     assert!(
@@ -167,11 +128,7 @@ fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
 /// A pin about z at the origin, a path from ground to the arm over each of seven wrap objects
 /// on ground (spheres and cylinders, with and without quadrants, tilted), the model written by
 /// OpenSim 4.6 itself (`tools/opensim_wrapping_references.py`), over a full turn of the pin:
-/// lengths and -dl/dq (central differences of OpenSim's lengths) per muscle, to 0.1 mm. The
-/// cylinders with a quadrant are compared while the wrap is short (|q| < 0.9 rad): beyond, the
-/// path is forced round the far side and OpenSim's helix is not the geodesic (longer by up to
-/// 4 mm, its -dl/dq up to 1.5 cm off the radius-sized moment arm of the exact wrap), and near
-/// a full turn (|q| -> pi with both points on the forbidden side) it winds the other way.
+/// lengths and moment arms (OpenSim's MomentArmSolver) per muscle, to 0.1 mm.
 #[test]
 fn pulley_wraps_over_spheres_and_cylinders_match_opensim() {
     let refs = std::env::var_os("MYOFORCE_OPENSIM_REFERENCES")
@@ -209,7 +166,6 @@ fn pulley_wraps_over_spheres_and_cylinders_match_opensim() {
         .map(|m| (m.name.clone(), 0.0, 0.0))
         .collect();
     let mut failures = Vec::new();
-    const CONSTRAINED_CYLINDERS: [&str; 3] = ["m_cyl_py", "m_cyl_my", "m_cyl_px"];
     for row in 0..reference.times.len() {
         let q = reference.column("q").unwrap()[row];
         ws.q[0] = q;
@@ -218,11 +174,8 @@ fn pulley_wraps_over_spheres_and_cylinders_match_opensim() {
         muscles::moment_arms(&mut ws, 0, &mut arms);
         for (m, w) in worst.iter_mut().enumerate() {
             let name = &model.muscles[m].name;
-            if CONSTRAINED_CYLINDERS.contains(&name.as_str()) && q.abs() >= 0.9 {
-                continue;
-            }
             let l = reference.column(&format!("{name}_length")).unwrap()[row];
-            let a = reference.column(&format!("{name}_arm_q")).unwrap()[row];
+            let a = reference.column(&format!("{name}_solver_q")).unwrap()[row];
             let (el, ea) = ((ws.muscle_length[m] - l).abs(), (arms[m] - a).abs());
             w.1 = w.1.max(el);
             w.2 = w.2.max(ea);

@@ -18,8 +18,9 @@
 //!    ratio of the ends' radial distances), if the slid point stays between the ends' heights.
 //! 5. If both tangent points lie beyond the cylinder's length, there is no wrap.
 //! 6. The surface path is the helix between the two tangent points, of length
-//!    sqrt((r theta)^2 + dz^2) with theta the angle between their radial directions (its
-//!    complement to a full turn for the long way). Where the muscle has more than one wrap,
+//!    sqrt((r theta)^2 + dz^2) with theta the signed angle between their radial directions
+//!    about the axis (2 pi - theta for the long way, which OpenSim 4.6 takes as is: a long
+//!    wrap turning clockwise comes out more than a full turn long). Where the muscle has more than one wrap,
 //!    the tangent points are moved (by 1.5 times the step that would make the segment's
 //!    angle to the axis equal that of the helix's first 2 mm chord) until that angle agrees
 //!    within 0.1 degree, at most 100 times; a muscle with one wrap skips this.
@@ -157,13 +158,12 @@ fn adjust_tangent_point(p: &V3, t: &mut V3, w: &V3) -> bool {
     true
 }
 
-/// The helix from t1 to t2 (its length), its radial angle (rad) and a point at fraction s.
+/// The helix from t1 to t2: its signed radial angle theta about the axis (rad; for the long
+/// way 2 pi - theta, as OpenSim 4.6 takes it, which exceeds a full turn where theta < 0),
+/// axial rise and length.
 struct Helix {
-    foot1: V3,
-    axial: V3,
-    u: V3,
-    /// u rotated a quarter turn towards the end
-    w: V3,
+    t1: V3,
+    rise: f64,
     theta: f64,
     sense: f64,
     length: f64,
@@ -171,28 +171,27 @@ struct Helix {
 
 impl Helix {
     fn new(r: f64, t1: &V3, t2: &V3, long_way: bool) -> Helix {
-        let (f1, f2) = (foot(t1), foot(t2));
-        let axial = f2 - f1;
-        let (u, v) = ((t1 - f1) / r, (t2 - f2) / r);
-        let mut theta = angle(&u, &v);
+        let (u, v) = (t1 - foot(t1), t2 - foot(t2));
+        let mut theta = u.cross(&v).z.atan2(u.dot(&v));
         if long_way {
             theta = 2.0 * PI - theta;
         }
-        let ax = unit_or_zero(u.cross(&v));
+        let rise = t2.z - t1.z;
         Helix {
-            foot1: f1,
-            axial,
-            u,
-            w: ax.cross(&u),
+            t1: *t1,
+            rise,
             theta,
             sense: if long_way { -1.0 } else { 1.0 },
-            length: (r * theta).hypot(axial.norm()),
+            length: (r * theta).hypot(rise),
         }
     }
 
-    fn point(&self, r: f64, s: f64) -> V3 {
-        let a = self.sense * s * self.theta;
-        self.foot1 + r * (a.cos() * self.u + a.sin() * self.w) + s * self.axial
+    /// The point at fraction s: t1 turned about the axis by s theta (times the sense) and
+    /// raised by s times the rise.
+    fn point(&self, s: f64) -> V3 {
+        let (sin, cos) = (self.sense * s * self.theta).sin_cos();
+        let t = &self.t1;
+        V3::new(cos * t.x - sin * t.y, sin * t.x + cos * t.y, t.z + s * self.rise)
     }
 }
 
@@ -294,7 +293,7 @@ pub fn wrap_cylinder(
                 break;
             }
             let s = 1.0 / chords as f64;
-            let (w1, w2) = (helix.point(r, s), helix.point(r, 1.0 - s));
+            let (w1, w2) = (helix.point(s), helix.point(1.0 - s));
             let moved1 = adjust_tangent_point(p1, &mut t1, &w1);
             let moved2 = adjust_tangent_point(p2, &mut t2, &w2);
             if !(moved1 || moved2) {
