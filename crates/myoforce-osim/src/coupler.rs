@@ -26,10 +26,17 @@ pub(crate) fn convert_coupler(
     };
     let function = crate::convert::engine_function(f, k.scale_factor)
         .map_err(|e| format!("its coupled_coordinates_function is not converted: {e}"))?;
-    let converted = |c: &str| b.joints.iter().any(|j| j.coordinates.iter().any(|x| x.name == c));
+    let converted = |c: &str| {
+        b.joints
+            .iter()
+            .any(|j| j.coordinates.iter().any(|x| x.name == c))
+    };
     for c in [&k.dependent, independent] {
         if !converted(c) {
-            return Err(format!("couples '{}' to '{independent}', but '{c}' is not a converted coordinate", k.dependent));
+            return Err(format!(
+                "couples '{}' to '{independent}', but '{c}' is not a converted coordinate",
+                k.dependent
+            ));
         }
     }
     let locked = b
@@ -38,7 +45,10 @@ pub(crate) fn convert_coupler(
         .flat_map(|j| j.coordinates.iter())
         .any(|c| c.name == k.dependent && c.locked_value.is_some());
     if locked {
-        return Err(format!("its dependent coordinate '{}' is locked", k.dependent));
+        return Err(format!(
+            "its dependent coordinate '{}' is locked",
+            k.dependent
+        ));
     }
     for j in b.joints.iter_mut() {
         for c in j.coordinates.iter_mut() {

@@ -101,7 +101,8 @@ fn sweep(reference_name: &str, model_path: &str, min_compared: usize) {
         return;
     };
     let reference = Storage::read(&path).unwrap();
-    let (builder, _, _) = load_model(&root.join(model_path), &ConversionOptions::default()).unwrap();
+    let (builder, _, _) =
+        load_model(&root.join(model_path), &ConversionOptions::default()).unwrap();
     let model = builder.build().unwrap();
     let (worst, failures) = compare(&model, &reference);
     println!(
@@ -113,7 +114,11 @@ fn sweep(reference_name: &str, model_path: &str, min_compared: usize) {
         worst.arm.0,
         worst.arm.1
     );
-    assert!(worst.compared >= min_compared, "{} moment arms compared", worst.compared);
+    assert!(
+        worst.compared >= min_compared,
+        "{} moment arms compared",
+        worst.compared
+    );
     assert!(
         failures.is_empty(),
         "{} of the values differ from OpenSim by 0.1 mm or more:\n{}",

@@ -88,14 +88,19 @@ pub(crate) fn build(
                 s.dependent
             )));
         }
-        if out.iter().any(|k| k.dependent == i) || specs.iter().any(|o| o.independent == s.dependent) {
+        if out.iter().any(|k| k.dependent == i)
+            || specs.iter().any(|o| o.independent == s.dependent)
+        {
             return Err(bad(format!(
                 "chains of couplers are not supported ('{}' or '{}' is dependent on another coupler)",
                 s.dependent, s.independent
             )));
         }
         if coordinates[d].locked_value.is_some() {
-            return Err(bad(format!("its dependent coordinate '{}' is locked", s.dependent)));
+            return Err(bad(format!(
+                "its dependent coordinate '{}' is locked",
+                s.dependent
+            )));
         }
         if coordinates[d].balanced_by == BalancedBy::Muscles {
             return Err(bad(format!(

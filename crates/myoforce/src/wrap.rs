@@ -439,12 +439,14 @@ pub fn wrapped_path(
             let (Some(start), Some(end)) = (start, end) else {
                 break 'passes;
             };
-            let to_wrap_frame = |g: &Vector3<f64>| obj.from_body(&to_body_frame(model, ws, obj.body, g));
+            let to_wrap_frame =
+                |g: &Vector3<f64>| obj.from_body(&to_body_frame(model, ws, obj.body, g));
             let to_ground = |x: &Vector3<f64>| match obj.body {
                 None => obj.to_body(x),
                 Some(b) => {
                     ws.com_in_ground[b]
-                        + ws.rot_in_ground[b] * (obj.to_body(x) - model.bodies[b].mass_center_in_body)
+                        + ws.rot_in_ground[b]
+                            * (obj.to_body(x) - model.bodies[b].mass_center_in_body)
                 }
             };
             let mut best: Option<(usize, Wrapping)> = None;
@@ -468,9 +470,8 @@ pub fn wrapped_path(
                             evaluated.at(model, ws, &path[a]),
                             evaluated.at(model, ws, &path[b]),
                         );
-                        let wrapped = (ga - to_ground(&w.t1)).norm()
-                            + w.arc
-                            + (gb - to_ground(&w.t2)).norm();
+                        let wrapped =
+                            (ga - to_ground(&w.t1)).norm() + w.arc + (gb - to_ground(&w.t2)).norm();
                         let change = wrapped - (gb - ga).norm();
                         if change < min_change {
                             min_change = change;

@@ -288,7 +288,11 @@ fn lengths(model: &Model, ws: &mut Workspace, q: &[f64]) -> Vec<f64> {
 
 /// m, the lengths of the given wrapped paths at the workspace's positions, their points
 /// (tangent points included) held on their bodies and their surface arcs as they were.
-fn held_lengths(model: &Model, ws: &Workspace, paths: &[Vec<myoforce::wrap::WrappedPoint>]) -> Vec<f64> {
+fn held_lengths(
+    model: &Model,
+    ws: &Workspace,
+    paths: &[Vec<myoforce::wrap::WrappedPoint>],
+) -> Vec<f64> {
     let at = |p: &myoforce::muscle::PathPoint| {
         let x = p.location(&ws.q);
         p.body.map_or(x, |b| ws.point_in_ground(model, b, &x))

@@ -191,7 +191,11 @@ impl Helix {
     fn point(&self, s: f64) -> V3 {
         let (sin, cos) = (self.sense * s * self.theta).sin_cos();
         let t = &self.t1;
-        V3::new(cos * t.x - sin * t.y, sin * t.x + cos * t.y, t.z + s * self.rise)
+        V3::new(
+            cos * t.x - sin * t.y,
+            sin * t.x + cos * t.y,
+            t.z + s * self.rise,
+        )
     }
 }
 
@@ -211,7 +215,8 @@ pub fn wrap_cylinder(
         return WrapOutcome::InsideRadius;
     }
     let half = 0.5 * length;
-    let closest = closest_points_of_lines(p1, p2, &V3::new(0.0, 0.0, -half), &V3::new(0.0, 0.0, half));
+    let closest =
+        closest_points_of_lines(p1, p2, &V3::new(0.0, 0.0, -half), &V3::new(0.0, 0.0, half));
     let hits = closest.is_some_and(|(a, t, b)| (a - b).norm_squared() < r2 && t > 0.0 && t < 1.0);
     let near12 = closest.map_or(*p1, |c| c.0);
     let constrained = quad.sign != 0;
