@@ -389,6 +389,8 @@ pub struct WrapSurface {
     pub radius: Option<f64>,
     /// m (cylinders)
     pub length: Option<f64>,
+    /// m, semi-axes (ellipsoids)
+    pub dimensions: Option<Vec<f64>>,
     /// m, in the body frame
     pub translation: [f64; 3],
     /// rad, body-fixed X-Y-Z

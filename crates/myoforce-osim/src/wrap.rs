@@ -1,5 +1,7 @@
 //! Wrap objects of an `.osim` file with their parameters (the `WrapObjectSet`s of ground and
-//! the bodies): WrapCylinder and WrapSphere are converted, the other types are reported.
+//! the bodies): WrapCylinder, WrapSphere and WrapEllipsoid are converted (an ellipsoid with
+//! OpenSim's default `hybrid` wrap method, the only one the models use), the other types are
+//! reported.
 
 use crate::tree::WrapSurface;
 use crate::xml::{child, name_of, set_objects, Xml};
@@ -19,6 +21,7 @@ fn surfaces_of(
             name: name_of(w).to_string(),
             radius: xml.opt_f64(w, "radius")?,
             length: xml.opt_f64(w, "length")?,
+            dimensions: xml.numbers(w, "dimensions")?,
             translation: xml.vec3_or(w, "translation", [0.0; 3])?,
             xyz_body_rotation: xml.vec3_or(w, "xyz_body_rotation", [0.0; 3])?,
             quadrant: xml.text(w, "quadrant").unwrap_or("all").to_string(),
@@ -53,7 +56,7 @@ fn xyz_angles(r: &[[f64; 3]; 3]) -> [f64; 3] {
     [x, y, z]
 }
 
-/// Converts the model's WrapCylinders and WrapSpheres into the builder (onto the merged
+/// Converts the model's WrapCylinders, WrapSpheres and WrapEllipsoids into the builder (onto the merged
 /// bodies by `on_body`), reports the others; returns the names of the converted objects.
 pub(crate) fn convert_wrap_objects(
     model: &crate::tree::OsimModel,
@@ -69,8 +72,16 @@ pub(crate) fn convert_wrap_objects(
         } else {
             format!("{} '{}' on body '{}'", w.type_name, w.name, w.body)
         };
-        let radius = w.radius.unwrap_or(0.0);
+        let mut radius = w.radius.unwrap_or(0.0);
         let shape = match w.type_name.as_str() {
+            "WrapEllipsoid" => {
+                let Some(&[x, y, z]) = w.dimensions.as_deref() else {
+                    report.skip(component, "its dimensions are not three numbers");
+                    continue;
+                };
+                radius = x.min(y).min(z);
+                WrapShape::Ellipsoid { radii: [x, y, z] }
+            }
             "WrapCylinder" => WrapShape::Cylinder {
                 radius,
                 length: w.length.unwrap_or(1.0),
@@ -79,7 +90,7 @@ pub(crate) fn convert_wrap_objects(
             _ => {
                 report.skip(
                     component,
-                    "wrap object type not modelled (WrapCylinder and WrapSphere are): paths run straight past it",
+                    "wrap object type not modelled (WrapCylinder, WrapSphere and WrapEllipsoid are): paths run straight past it",
                 );
                 continue;
             }

@@ -1,5 +1,5 @@
-//! Muscle wrapping over cylinders and spheres, OpenSim's semantics (WrapCylinder, WrapSphere,
-//! PathWrap, GeometryPath's wrapping pass).
+//! Muscle wrapping over cylinders, spheres and ellipsoids, as OpenSim computes it
+//! (WrapCylinder, WrapSphere, WrapEllipsoid, PathWrap, GeometryPath's wrapping pass).
 //!
 //! A wrap object is a surface fixed on a body (or ground) by a frame; a cylinder's axis is the
 //! frame's z axis, centred on the origin, of finite length for the wrap test only. A quadrant
@@ -8,17 +8,19 @@
 //!
 //! For every wrap the straight segment between two consecutive points of the current path
 //! (original points and tangent points of other wraps) that hits the object is replaced by
-//! the straight tangent lines and the geodesic on the surface: a great-circle arc on a sphere,
-//! a helix on a cylinder (a straight line once the cylinder and its tangent planes are
-//! unrolled). Which segment, and whether it wraps, follows OpenSim: a segment that intersects
-//! the object (or, for a quadrant, passes on the forbidden side) must wrap; among the others
-//! the one of least length change is taken; a point inside the radius disables it.
+//! the straight lines to two tangent points and a path over the surface between them: a
+//! great-circle arc on a sphere (the geodesic), OpenSim's helix on a cylinder
+//! (`wrap::cylinder`) and its plane section on an ellipsoid (`wrap::ellipsoid`), neither of
+//! which is in general the shortest path. Which segment, and whether it wraps, follows
+//! OpenSim: a segment that intersects the object (or, for a quadrant, passes on the forbidden
+//! side) must wrap; among the others the one of least length change is taken; a point inside
+//! the object disables it.
 //!
-//! The length gradient: the wrapped length is the minimum over tangent points of the path
-//! through them, so (envelope theorem) its derivative is that of the straight tangent segments
-//! with the tangent points held fixed on the wrap object's body, the arc's length being
-//! invariant under rigid motion. The columns therefore treat tangent points as fixed points
-//! of the wrap object's body: the force on it is the change of direction of the path.
+//! The columns are OpenSim's moment arms (its MomentArmSolver): a unit tension along the
+//! straight segments, the tangent points held as fixed points of the wrap object's body, the
+//! surface path only adding length. Where the wrap is the shortest path (spheres; cylinders
+//! where the path runs across the axis) this is the length gradient (envelope theorem); else
+//! it differs from -dl/dq of OpenSim's own lengths, as OpenSim's does.
 
 use crate::model::Model;
 use crate::muscle::PathPoint;
@@ -27,7 +29,9 @@ use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
 mod cylinder;
+mod ellipsoid;
 pub use cylinder::wrap_cylinder;
+pub use ellipsoid::wrap_ellipsoid;
 
 /// The surface of a wrap object in its own frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,6 +40,9 @@ pub enum WrapShape {
     Cylinder { radius: f64, length: f64 },
     /// centred on the origin (m)
     Sphere { radius: f64 },
+    /// centred on the origin, semi-axes along the frame's x, y, z (m); OpenSim's `hybrid`
+    /// wrap method
+    Ellipsoid { radii: [f64; 3] },
 }
 
 /// The side a path may wrap on: `axis` 0, 1, 2 (x, y, z) and `sign` +1 or -1; `sign` 0 is
@@ -276,6 +283,9 @@ impl WrapObject {
                 wrap_cylinder(radius, length, &self.quadrant, p, q, single)
             }
             WrapShape::Sphere { radius } => wrap_sphere(radius, &self.quadrant, p, q),
+            WrapShape::Ellipsoid { radii } => {
+                wrap_ellipsoid(&Vector3::from(radii), &self.quadrant, p, q)
+            }
         }
     }
 
@@ -553,6 +563,7 @@ pub(crate) fn build(
         let (radius, length) = match o.shape {
             WrapShape::Cylinder { radius, length } => (radius, length),
             WrapShape::Sphere { radius } => (radius, 0.0),
+            WrapShape::Ellipsoid { radii } => (radii[0].min(radii[1]).min(radii[2]), 0.0),
         };
         if !(radius.is_finite() && radius > 0.0) {
             return Err(bad(format!("radius {radius} m must be positive")));
