@@ -7,18 +7,21 @@ use myoforce::ModelBuilder;
 use serde::Deserialize;
 use std::path::Path;
 
-/// A wrap object: a cylinder (axis z of its frame) or a sphere fixed on a body.
+/// A wrap object: a cylinder (axis z of its frame), a sphere or an ellipsoid (semi-axes along
+/// its frame's axes) fixed on a body.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct WrapObjectToml {
     name: String,
     /// body name or `ground`
     body: String,
-    /// `cylinder` or `sphere`
+    /// `cylinder`, `sphere` or `ellipsoid`
     #[serde(rename = "type")]
     kind: String,
-    /// m
-    radius: f64,
+    /// m, cylinders and spheres
+    radius: Option<f64>,
+    /// m, ellipsoids: the semi-axes along x, y, z
+    radii: Option<[f64; 3]>,
     /// m, cylinders: the extent along the axis where tangent points may lie
     length: Option<f64>,
     /// m, the frame's origin in the body frame
@@ -51,17 +54,26 @@ pub(crate) fn add_wrap_objects(
             entry: format!("wrap_object '{}'", o.name),
             problem,
         };
+        let radius = || {
+            o.radius
+                .ok_or_else(|| entry(format!("a {} needs `radius` (m)", o.kind)))
+        };
         let shape = match o.kind.as_str() {
             "cylinder" => WrapShape::Cylinder {
-                radius: o.radius,
+                radius: radius()?,
                 length: o.length.ok_or_else(|| {
                     entry("a cylinder needs `length` (m, along its axis z)".into())
                 })?,
             },
-            "sphere" => WrapShape::Sphere { radius: o.radius },
+            "sphere" => WrapShape::Sphere { radius: radius()? },
+            "ellipsoid" => WrapShape::Ellipsoid {
+                radii: o.radii.ok_or_else(|| {
+                    entry("an ellipsoid needs `radii` (m, its semi-axes along x, y, z)".into())
+                })?,
+            },
             other => {
                 return Err(entry(format!(
-                    "type = \"{other}\"; use \"cylinder\" or \"sphere\""
+                    "type = \"{other}\"; use \"cylinder\", \"sphere\" or \"ellipsoid\""
                 )))
             }
         };

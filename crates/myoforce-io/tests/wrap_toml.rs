@@ -71,7 +71,7 @@ fn bad_wrap_entries_are_named() {
         (
             "type = \"cylinder\"",
             "type = \"cone\"",
-            "use \"cylinder\" or \"sphere\"",
+            "use \"cylinder\", \"sphere\" or \"ellipsoid\"",
         ),
         (
             "quadrant = \"+y\"",
@@ -79,6 +79,12 @@ fn bad_wrap_entries_are_named() {
             "quadrant = \"up\"",
         ),
         ("length = 0.2\n", "", "needs `length`"),
+        ("radius = 0.03\n", "", "needs `radius`"),
+        (
+            "type = \"cylinder\"",
+            "type = \"ellipsoid\"",
+            "needs `radii`",
+        ),
         ("range = [1, 2]", "range = [2, 1]", "range = [2, 1]"),
         ("object = \"pulley\"", "object = \"bar\"", "'bar'"),
         ("radius = 0.03", "radius = -0.03", "must be positive"),
