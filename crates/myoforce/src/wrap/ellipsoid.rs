@@ -105,8 +105,9 @@ fn closest_point(radii: &V3, x: &V3, axis: Option<usize>, out: &mut V3) {
         for i in 0..3 {
             if x[i].abs() <= ROUNDOFF {
                 let sum: f64 = (0..3).filter(|&j| j != i).map(|j| radii[j]).sum();
-                if best.map_or(true, |(_, s)| s > sum) {
-                    best = Some((i, sum));
+                match best {
+                    Some((_, s)) if s <= sum => {}
+                    _ => best = Some((i, sum)),
                 }
             }
         }
@@ -312,7 +313,7 @@ pub fn wrap_ellipsoid(radii: &V3, quad: &Quadrant, p: &V3, q: &V3) -> WrapOutcom
     }
     let l1 = (-bb + disc.sqrt()) / (2.0 * aa);
     let l2 = (-bb - disc.sqrt()) / (2.0 * aa);
-    if !(0.0 < l1 && l1 < 1.0) || !(0.0 < l2 && l2 < 1.0) {
+    if !(0.0 < l1 && l1 < 1.0 && 0.0 < l2 && l2 < 1.0) {
         return WrapOutcome::NoWrap;
     }
     let (x1, x2) = (p2 + l1 * p1p2, p2 + l2 * p1p2);
@@ -336,6 +337,8 @@ pub fn wrap_ellipsoid(radii: &V3, quad: &Quadrant, p: &V3, q: &V3) -> WrapOutcom
     }
     if mu[best] > MU_BLEND_MIN {
         let tb = t[best];
+        // (a NaN crossing, of a chord parallel to the plane, counts as inside, as in OpenSim)
+        #[allow(clippy::manual_range_contains)]
         let s = if tb < 0.0 || tb > 1.0 {
             0.0
         } else if tb < SV_BOUNDARY_BLEND {
