@@ -35,7 +35,7 @@ if not tool.run():
 print("wrote", os.path.join(out, "gait2392_subject01_walk1_ID_opensim4.6.sto"))
 
 # Muscle path lengths and moment arms of the Gait2392 model (ConditionalPathPoints and
-# MovingPathPoints; path wrapping removed, as the engine does not model it) at poses of the
+# MovingPathPoints; its PathWrapSets, empty in this model, cleared) at poses of the
 # walk's IK motion and along a knee and hip sweep that switches the conditional points.
 model = osim.Model(os.path.join(d, "OutputReference", "subject01_simbody.osim"))
 muscles = model.getMuscles()

@@ -13,8 +13,8 @@ import sys
 
 import opensim as osim
 
-# muscles on the patella (their knee moment arm goes through the coupler constraint, which
-# the converter does not model) are compared about the hip and ankle only
+# muscles on the patella (their knee moment arm goes through the coupler constraint; see
+# opensim_path_sweeps.py for it) are compared about the hip and ankle only
 PATELLA = ("recfem_r", "vasint_r", "vaslat_r", "vasmed_r")
 # rad, the step of the central differences
 H = 1e-6

@@ -23,8 +23,9 @@
 //!
 //! It does not write OpenSim files, does not model muscle physiology (muscles become paths
 //! through their points with f_max = max_isometric_force; ConditionalPathPoints,
-//! MovingPathPoints and wrapping over WrapCylinders and WrapSpheres are converted, see
-//! [`wrap`]), wrapping over WrapEllipsoids and WrapTorus, or kinematic constraints; the report
+//! MovingPathPoints and wrapping over WrapCylinders, WrapSpheres and WrapEllipsoids are
+//! converted, see [`wrap`]), wrapping over WrapTorus, or kinematic constraints other than
+//! CoordinateCouplerConstraints of one independent coordinate (myoforce::coupler); the report
 //! lists each.
 //!
 //! Errors name the file, the line, the XML element and its `name` attribute, and say what to

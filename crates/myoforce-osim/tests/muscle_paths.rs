@@ -2,8 +2,9 @@
 //! its ConditionalPathPoints and MovingPathPoints (rectus femoris, vastus intermedius,
 //! gracilis, gastrocnemius, psoas, iliacus) at poses of the walk and along a knee and hip
 //! sweep that switches the conditional points. OpenSim's values are made on the test machine
-//! by `tools/opensim_references.py` with path wrapping removed (the engine does not model
-//! it); skipped, with a message, where they or `../shared/data` are absent.
+//! by `tools/opensim_references.py` (its PathWrapSets, empty in this model, cleared; wrapping
+//! is tested in muscle_wrapping.rs and path_sweeps.rs); skipped, with a message, where they or
+//! `../shared/data` are absent.
 
 use myoforce::{kinematics, muscles, Workspace};
 use myoforce_io::storage::Storage;
