@@ -10,6 +10,7 @@ arm carries the coupling. Called by tools/opensim_references.py; runs alone too:
 
     python3 tools/opensim_path_sweeps.py [OUTDIR]
 """
+import math
 import os
 import sys
 
@@ -114,9 +115,56 @@ def write_model(root, out, name, rel):
     print("wrote", path, "(%d poses, %d muscles, swept: %s)" % (len(rows), len(mnames), " ".join(swept)))
 
 
+def write_rajagopal_id(root, out):
+    """Inverse dynamics of Rajagopal2016 (patella coupled to the knee) over a synthetic motion
+    of the legs (1 s, 100 Hz, the model assembled at each sample so that the patella's
+    coordinates follow the knees), no external loads, muscles excluded, no filter. OpenSim's
+    inverse dynamics ignores constraints: it reports each coordinate's own generalized force,
+    the patella's included."""
+    rel = os.path.join("osm-Models", "Rajagopal", "Rajagopal2016.osim")
+    model = osim.Model(os.path.join(root, rel))
+    state = model.initSystem()
+    coords = model.getCoordinateSet()
+    cnames = [coords.get(i).getName() for i in range(coords.getSize())]
+    rows = []
+    for k in range(101):
+        t = 0.01 * k
+        pose = {}
+        for side, phase in (("r", 0.0), ("l", math.pi)):
+            pose["hip_flexion_" + side] = 0.3 + 0.5 * math.sin(2 * math.pi * t + phase)
+            pose["knee_angle_" + side] = 0.8 + 0.6 * math.sin(2 * math.pi * t + phase + 1.0)
+            pose["ankle_angle_" + side] = 0.1 + 0.3 * math.sin(2 * math.pi * t + phase + 2.0)
+        pose["pelvis_ty"] = 0.95 + 0.02 * math.sin(4 * math.pi * t)
+        for c in cnames:
+            coords.get(c).setValue(state, pose.get(c, coords.get(c).getDefaultValue()), False)
+        model.assemble(state)
+        rows.append([t] + [coords.get(c).getValue(state) for c in cnames])
+    motion = os.path.join(out, "rajagopal2016_legs_motion.mot")
+    with open(motion, "w") as f:
+        f.write("legs\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(rows), len(cnames) + 1))
+        f.write("\t".join(["time"] + cnames) + "\n")
+        for row in rows:
+            f.write("\t".join("%.15g" % v for v in row) + "\n")
+    tool = osim.InverseDynamicsTool()
+    tool.setModelFileName(os.path.join(root, rel))
+    tool.setCoordinatesFileName(motion)
+    tool.setLowpassCutoffFrequency(-1)
+    tool.setStartTime(0.0)
+    tool.setEndTime(1.0)
+    excluded = osim.ArrayStr()
+    excluded.append("Muscles")
+    tool.setExcludedForces(excluded)
+    tool.setResultsDir(out)
+    tool.setOutputGenForceFileName("rajagopal2016_legs_ID_opensim4.6.sto")
+    if not tool.run():
+        sys.exit("OpenSim's InverseDynamicsTool failed on Rajagopal2016")
+    print("wrote", os.path.join(out, "rajagopal2016_legs_ID_opensim4.6.sto"))
+
+
 def write(root, out):
     for name, rel in MODELS:
         write_model(root, out, name, rel)
+    write_rajagopal_id(root, out)
 
 
 if __name__ == "__main__":

@@ -289,3 +289,86 @@ fn gait2392_matches_opensim() {
         });
     }
 }
+
+/// Rajagopal2016, whose patellae follow the knees (CoordinateCouplerConstraints, converted as
+/// couplers), over a synthetic motion of the legs without external loads
+/// (`tools/opensim_path_sweeps.py`: the motion, assembled by OpenSim so that the patellae's
+/// coordinates follow, and OpenSim 4.6's inverse dynamics of it, muscles excluded, no filter).
+/// OpenSim's inverse dynamics ignores constraints, and so does the classic inverse dynamics
+/// here: every coordinate's own generalized force, the patellae's included, to 1% of its peak.
+/// The coupler's share, what recruitment asks of the knee's muscles, is tau_knee +
+/// f' tau_patella (tests of myoforce::coupler).
+#[test]
+fn rajagopal2016_coupled_legs_match_opensim() {
+    let Some(root) = data_root() else { return };
+    let refs = std::env::var_os("MYOFORCE_OPENSIM_REFERENCES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/opensim-references")
+        });
+    let (motion_path, reference_path) = (
+        refs.join("rajagopal2016_legs_motion.mot"),
+        refs.join("rajagopal2016_legs_ID_opensim4.6.sto"),
+    );
+    if !motion_path.exists() || !reference_path.exists() {
+        println!(
+            "SKIPPED: needs OpenSim 4.6's {} (run `python3 tools/opensim_references.py`)",
+            reference_path.display()
+        );
+        return;
+    }
+    let options = ConversionOptions {
+        muscles: false,
+        ..Default::default()
+    };
+    let osim = root.join("osm-Models/Rajagopal/Rajagopal2016.osim");
+    let (builder, _, _) = load_model(&osim, &options).unwrap();
+    let model = builder.build().unwrap();
+    assert_eq!(model.couplers.len(), 2, "the patellae are coupled");
+    let table = Storage::read(&motion_path).unwrap();
+    let series =
+        motion::coordinate_series(&model, &table, motion::in_degrees(&table, &motion_path));
+    let opts = DriverOptions {
+        derivatives: Derivatives::Spline,
+        ..Default::default()
+    };
+    let d = drivers::prepare(&model, &series, &opts).unwrap();
+    let table_l = loads::sample(&model, &d.times).unwrap();
+    let mut ws = Workspace::new(&model);
+    let res = inverse_dynamics::run(&model, &d, &table_l, &mut ws);
+    let reference = Storage::read(&reference_path).unwrap();
+    let nc = model.coordinates.len();
+    let mut failures = Vec::new();
+    let mut compared = 0;
+    for (c, coord) in model.coordinates.iter().enumerate() {
+        let label = |suffix: &str| format!("{}_{suffix}", coord.name);
+        let Some(want) = reference
+            .column(&label("moment"))
+            .or_else(|| reference.column(&label("force")))
+        else {
+            continue;
+        };
+        let peak = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut worst = 0.0f64;
+        for (f, t) in d.times.iter().enumerate() {
+            let Some(r) = reference
+                .times
+                .iter()
+                .position(|x| (x - t).abs() < SAME_TIME)
+            else {
+                continue;
+            };
+            worst = worst.max((res.generalized_forces[f * nc + c] - want[r]).abs());
+        }
+        println!("  {}: worst {worst:.3e} (peak {peak:.3e})", coord.name);
+        if !(worst <= TOLERANCE * peak.max(1e-9)) {
+            failures.push(format!(
+                "{}: worst error {worst} vs peak {peak}",
+                coord.name
+            ));
+        }
+        compared += 1;
+    }
+    assert!(compared >= 30, "{compared} coordinates compared");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
