@@ -54,7 +54,7 @@ for folder, setup, name in [
     print("wrote", os.path.join(out, name))
 
 # Muscle path lengths and moment arms of the Gait2392 model (ConditionalPathPoints and
-# MovingPathPoints; path wrapping removed, as the engine does not model it) at poses of the
+# MovingPathPoints; its PathWrapSets, empty in this model, cleared) at poses of the
 # walk's IK motion and along a knee and hip sweep that switches the conditional points.
 model = osim.Model(os.path.join(d, "OutputReference", "subject01_simbody.osim"))
 muscles = model.getMuscles()
@@ -202,3 +202,9 @@ sys.path.insert(0, here)
 import opensim_wrapping_references  # noqa: E402
 
 opensim_wrapping_references.write(root, out)
+
+# Every muscle's length and moment arms over a sweep of each coordinate (Gait2392,
+# Rajagopal2016, Arm26).
+import opensim_path_sweeps  # noqa: E402
+
+opensim_path_sweeps.write(root, out)

@@ -30,25 +30,17 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
         if !wraps.is_empty() {
             // wrapped paths: tangent points are fixed points of the wrap object's body (the
             // envelope theorem, crate::wrap); the surface arcs only add length
-            let mut scratch = std::mem::take(&mut ws.wrap_scratch);
             for strand in &muscle.strands {
-                crate::wrap::wrapped_path_into(model, ws, wraps, strand, &mut scratch);
-                let mut prev = None;
-                for (k, w) in scratch.path.iter().enumerate() {
-                    let q = w.path_point(strand);
-                    let at_q = point(model, ws, q);
-                    if let Some((p, at_p)) = prev {
-                        let w0 = &scratch.path[k - 1];
-                        if w0.wrap.is_some() && w0.wrap == w.wrap {
-                            length += w.arc;
-                        } else {
-                            length += segment(ws, m, p, at_p, q, at_q);
-                        }
+                let path = crate::wrap::wrapped_path(model, ws, wraps, strand);
+                for w in path.windows(2) {
+                    if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
+                        length += w[1].arc;
+                    } else {
+                        let ends = [(&w[0].point, w[0].in_ground), (&w[1].point, w[1].in_ground)];
+                        length += segment_between(model, ws, m, ends);
                     }
-                    prev = Some((q, at_q));
                 }
             }
-            ws.wrap_scratch = scratch;
             ws.muscle_length[m] = length;
             continue;
         }
@@ -207,6 +199,19 @@ fn segment(
         }
     }
     l
+}
+
+/// [`segment`] between the given ground positions of its ends (a wrapped path's `in_ground`,
+/// which may differ from where the points are now, as OpenSim caches them).
+fn segment_between(
+    model: &Model,
+    ws: &mut Workspace,
+    m: usize,
+    [(p, pg), (q, qg)]: [(&PathPoint, Vector3<f64>); 2],
+) -> f64 {
+    let sp = point(model, ws, p).1;
+    let sq = point(model, ws, q).1;
+    segment(ws, m, p, (pg, sp), q, (qg, sq))
 }
 
 /// column m of `cols` += s * row `row` of the constraint Jacobian, whose only nonzero blocks

@@ -240,6 +240,7 @@ pub fn run_with_cuts(
                 let forces = &mut buffers.forces;
                 problem.forces(&current.z, forces.as_mut_slice());
                 reduce::reactions(ws, forces.as_slice());
+                crate::coupler::couple_multipliers(model, ws);
                 for k in 0..nj {
                     out.joint_loads[f * nj + k] = reactions::joint_load(model, ws, k);
                 }

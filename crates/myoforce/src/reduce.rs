@@ -11,7 +11,8 @@
 //! reference.
 //!
 //! C_R is the transpose of the constraint Jacobian without the rows of the drivers that the
-//! muscles balance (Eqn 2.13).
+//! muscles balance (Eqn 2.13); a coordinate coupler's column replaces its dependent driver's
+//! (crate::coupler).
 
 use crate::model::Model;
 use crate::workspace::Workspace;
@@ -117,8 +118,9 @@ pub struct ReduceError {
 /// `ws.actuator_columns` and `ws.d`. Cannot fail for a tree whose velocity analysis
 /// succeeded (J is then invertible, so C_R has full column rank); the `Result` is the one
 /// of [`reduce_dense`].
-pub fn reduce(_model: &Model, ws: &mut Workspace) -> Result<(), ReduceError> {
+pub fn reduce(model: &Model, ws: &mut Workspace) -> Result<(), ReduceError> {
     reduction_basis(ws);
+    couple_reduction_basis(model, ws);
     let lead = ws.kept_rows.len();
     let n_dof = ws.dropped_rows.len();
     let zt = &ws.reduction_basis_t;
@@ -168,6 +170,51 @@ fn reduction_basis(ws: &mut Workspace) {
     }
 }
 
+/// Coordinate couplers (crate::coupler) in the tree basis: the coupler's column
+/// E_d - f' E_i replaces the dependent driver's in C_R, so the independent coordinate's row
+/// of Z becomes Z_i + f' Z_d (it cancels the new column: (e_i + f' e_d)^T (e_d - f' e_i) = 0,
+/// and every other kept column as before), the virtual work tau_i + f' tau_d.
+fn couple_reduction_basis(model: &Model, ws: &mut Workspace) {
+    if model.couplers.is_empty() {
+        return;
+    }
+    let tree = &ws.tree;
+    for (c, k) in model.couplers.iter().enumerate() {
+        let row = ws.driver_row[k.dependent];
+        let bodies = &ws.coupler_bodies[c];
+        let j0 = row / 6;
+        let mut col = ws.coupler_basis_t.column_mut(c);
+        col.fixed_rows_mut::<6>(6 * j0)
+            .copy_from(&tree.child_block_inverse[j0].column(row % 6));
+        for &j in &bodies[1..] {
+            let p = tree.parent[j].expect("a descendant has a parent body");
+            let b: Vector6<f64> = tree.parent_block[j] * col.fixed_rows::<6>(6 * p);
+            col.fixed_rows_mut::<6>(6 * j)
+                .copy_from(&(-(tree.child_block_inverse[j] * b)));
+        }
+    }
+    // Z_i is zero outside its joint's subtree: clear what a previous frame added there
+    for (c, r) in ws.coupler_reduced_row.iter().enumerate() {
+        let Some(r) = *r else { continue };
+        for &j in &ws.coupler_bodies[c] {
+            if !ws.reduced_row_bodies[r].contains(&j) {
+                ws.reduction_basis_t.view_mut((6 * j, r), (6, 1)).fill(0.0);
+            }
+        }
+    }
+    for (c, k) in model.couplers.iter().enumerate() {
+        let Some(r) = ws.coupler_reduced_row[c] else {
+            continue;
+        };
+        let slope = k.function.eval2(ws.q[k.independent])[1];
+        for &j in &ws.coupler_bodies[c] {
+            for e in 6 * j..6 * j + 6 {
+                ws.reduction_basis_t[(e, r)] += slope * ws.coupler_basis_t[(e, c)];
+            }
+        }
+    }
+}
+
 /// Full-length columns (6 nB rows, the layout of `ws.actuator_columns`) into the basis of
 /// [`reduce`]: rows n_lead.. of each column become its reduced rows Z c; the leading rows
 /// are cleared. For diagnostics off the frame loop (allocates one vector).
@@ -195,6 +242,7 @@ pub fn reduce_dense(model: &Model, ws: &mut Workspace) -> Result<(), ReduceError
             ws.reaction_qr[(k, c)] = ws.jacobian[(row, k)];
         }
     }
+    crate::coupler::couple_reaction_columns(model, ws);
     householder_qr(&mut ws.reaction_qr, &mut ws.reaction_tau).map_err(|c| ReduceError {
         column: c,
         joint: model.joints[ws.kept_rows[c] / 6].name.clone(),

@@ -60,12 +60,16 @@ pub struct Workspace {
     pub muscle_length: Vec<f64>,
     /// [C_Mus C_res] (6 nB x (nM + nR)), Eqn 2.16
     pub actuator_columns: DMatrix<f64>,
-    /// buffers of the wrapping pass (crate::wrap)
-    pub wrap_scratch: crate::wrap::WrapScratch,
 
     // --- reduction (2.3.6)
     /// rows of `jacobian` whose reactions the joints carry (columns of C_R, Eqn 2.13)
     pub kept_rows: Vec<usize>,
+    /// per coupler: the dependent driver's row of J^{-T} (as a column, like
+    /// `reduction_basis_t`), the bodies it is nonzero on, and the reduced row of the
+    /// independent coordinate it is added to (None where that coordinate is not balanced)
+    pub coupler_basis_t: DMatrix<f64>,
+    pub coupler_bodies: Vec<Vec<usize>>,
+    pub coupler_reduced_row: Vec<Option<usize>>,
     /// rows of the drivers that muscles balance (the dropped columns)
     pub dropped_rows: Vec<usize>,
     /// Z^T (6 nB x n_DOF): column r is J^{-1} e_row, the body velocities [r_dot_i; omega'_i]
@@ -131,13 +135,40 @@ impl Workspace {
                 body_reduced_rows[i].push(r);
             }
         }
+        // a coupler whose independent coordinate is balanced adds the dependent driver's row
+        // of J^{-T} to that coordinate's reduced row (crate::coupler): over the bodies the
+        // dependent's joint moves
+        let coupler_bodies: Vec<Vec<usize>> = model
+            .couplers
+            .iter()
+            .map(|k| subtree[driver_row[k.dependent] / 6].clone())
+            .collect();
+        let coupler_reduced_row: Vec<Option<usize>> = model
+            .couplers
+            .iter()
+            .map(|k| {
+                dropped_rows
+                    .iter()
+                    .position(|&r| r == driver_row[k.independent])
+            })
+            .collect();
+        for (bodies, r) in coupler_bodies.iter().zip(&coupler_reduced_row) {
+            let Some(r) = *r else { continue };
+            for &i in bodies {
+                if !body_reduced_rows[i].contains(&r) {
+                    body_reduced_rows[i].push(r);
+                }
+            }
+        }
         Workspace {
             tree: TreeJacobian::new(model),
             reduction_basis_t: DMatrix::zeros(n, n_dof),
+            coupler_basis_t: DMatrix::zeros(n, model.couplers.len()),
+            coupler_bodies,
+            coupler_reduced_row,
             reduced_row_bodies,
             body_reduced_rows,
             muscle_length: vec![0.0; model.muscles.len()],
-            wrap_scratch: crate::wrap::WrapScratch::for_model(model),
             actuator_columns: DMatrix::zeros(n, na),
             reaction_qr: DMatrix::zeros(n, nk),
             reaction_tau: vec![0.0; nk],
