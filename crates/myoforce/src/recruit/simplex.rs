@@ -174,7 +174,8 @@ fn invert(mut a: DMatrix<f64>) -> Option<DMatrix<f64>> {
                 p = i;
             }
         }
-        if !(a[(p, k)].abs() > 1e-11 * scale) {
+        // (also stops on a NaN)
+        if a[(p, k)].abs().partial_cmp(&(1e-11 * scale)) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         if p != k {
@@ -265,9 +266,7 @@ impl Simplex {
             if s.status[j] == Status::Basic {
                 continue;
             }
-            s.status[j] = if lp.lo[j] == lp.up[j] {
-                Status::Lower
-            } else if s.d[j] > s.tol_d {
+            s.status[j] = if lp.lo[j] == lp.up[j] || s.d[j] > s.tol_d {
                 Status::Lower
             } else if s.d[j] < -s.tol_d {
                 Status::Upper
@@ -825,7 +824,8 @@ fn verify(problem: &Problem, sol: &Solution, lp: &Lp, s: &Simplex) -> bool {
             sum += t;
             size = size.max(t.abs());
         }
-        if !((sum - problem.b[r]).abs() <= TOL * size.max(1.0)) {
+        let ok = (sum - problem.b[r]).abs() <= TOL * size.max(1.0);
+        if !ok {
             return false;
         }
     }
@@ -909,9 +909,8 @@ pub(super) fn minmax_step(
         })
         .unwrap_or_default();
     for &(i, sg) in &cands {
-        if !(problem.lower[i].is_finite() && problem.upper[i].is_finite())
-            && !rows.contains(&(i, sg))
-        {
+        let bounded = problem.lower[i].is_finite() && problem.upper[i].is_finite();
+        if !bounded && !rows.contains(&(i, sg)) {
             rows.push((i, sg));
         }
     }
@@ -971,7 +970,7 @@ pub(super) fn minmax_step(
                     for r in 0..m {
                         h[n + r] = ps[na + 1 + pk + r];
                     }
-                } else if ps.len() >= na + 1 {
+                } else if ps.len() > na {
                     h[..na + 1].copy_from_slice(&ps[..na + 1]);
                     for r in 0..m {
                         h[n + r] = Status::Basic;
