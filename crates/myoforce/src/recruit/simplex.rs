@@ -156,49 +156,64 @@ enum Outcome {
 }
 
 /// Inverse by Gauss-Jordan elimination with partial pivoting; `None` if a pivot falls below
-/// 1e-11 of the largest entry.
-fn invert(mut a: DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let m = a.nrows();
-    let mut inv = DMatrix::identity(m, m);
+/// 1e-11 of the largest entry. (Row-major work arrays: the row operations are contiguous.)
+fn invert(b: DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let m = b.nrows();
     if m == 0 {
-        return Some(inv);
+        return Some(b);
     }
-    let scale = a.amax();
+    let scale = b.amax();
     if !(scale > 0.0 && scale.is_finite()) {
         return None;
+    }
+    let mut a = vec![0.0; m * m];
+    let mut inv = vec![0.0; m * m];
+    for i in 0..m {
+        for c in 0..m {
+            a[i * m + c] = b[(i, c)];
+        }
+        inv[i * m + i] = 1.0;
     }
     for k in 0..m {
         let mut p = k;
         for i in k + 1..m {
-            if a[(i, k)].abs() > a[(p, k)].abs() {
+            if a[i * m + k].abs() > a[p * m + k].abs() {
                 p = i;
             }
         }
         // (also stops on a NaN)
-        if a[(p, k)].abs().partial_cmp(&(1e-11 * scale)) != Some(std::cmp::Ordering::Greater) {
+        if a[p * m + k].abs().partial_cmp(&(1e-11 * scale)) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         if p != k {
-            a.swap_rows(p, k);
-            inv.swap_rows(p, k);
+            for c in 0..m {
+                a.swap(p * m + c, k * m + c);
+                inv.swap(p * m + c, k * m + c);
+            }
         }
-        let piv = 1.0 / a[(k, k)];
+        let piv = 1.0 / a[k * m + k];
         for c in 0..m {
-            a[(k, c)] *= piv;
-            inv[(k, c)] *= piv;
+            a[k * m + c] *= piv;
+            inv[k * m + c] *= piv;
         }
+        let (ak, ik): (Vec<f64>, Vec<f64>) = (
+            a[k * m..(k + 1) * m].to_vec(),
+            inv[k * m..(k + 1) * m].to_vec(),
+        );
         for i in 0..m {
-            let f = a[(i, k)];
+            let f = a[i * m + k];
             if i == k || f == 0.0 {
                 continue;
             }
-            for c in 0..m {
-                a[(i, c)] -= f * a[(k, c)];
-                inv[(i, c)] -= f * inv[(k, c)];
+            for (x, y) in a[i * m..(i + 1) * m].iter_mut().zip(&ak) {
+                *x -= f * y;
+            }
+            for (x, y) in inv[i * m..(i + 1) * m].iter_mut().zip(&ik) {
+                *x -= f * y;
             }
         }
     }
-    Some(inv)
+    Some(DMatrix::from_row_slice(m, m, &inv))
 }
 
 struct Simplex {
