@@ -15,9 +15,11 @@
 //! n_dof) is updated by elementary row operations and recomputed by Gauss-Jordan elimination
 //! with partial pivoting every [`REFACTOR`] pivots and before the result is checked.
 //!
-//! A result is returned only after it is verified: A z = b and the bounds to 1e-9 relative to
-//! the problem's scale, reduced costs of the right sign to 1e-9 relative to the costs. The
-//! caller falls back to the interior-point path ([`super::conic`]) otherwise.
+//! A result is returned only after it is verified from a fresh inverse: A z = b to 1e-9
+//! relative to the size of its terms, the bounds, and reduced costs of the right sign to
+//! 1e-8 relative to the largest cost. The caller falls back to the interior-point path
+//! ([`super::conic`]) otherwise. Infeasibility is reported only on a proof that uses no
+//! artificial bound (a row of the tableau that cannot reach its bound).
 
 use super::minmax::Step;
 use super::{Criterion, Problem, RecruitError, Solution};
