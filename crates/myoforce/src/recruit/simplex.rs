@@ -176,6 +176,7 @@ fn invert(b: DMatrix<f64>) -> Option<DMatrix<f64>> {
         }
         inv[i * m + i] = 1.0;
     }
+    let (mut ak, mut ik) = (vec![0.0; m], vec![0.0; m]);
     for k in 0..m {
         let mut p = k;
         for i in k + 1..m {
@@ -198,10 +199,8 @@ fn invert(b: DMatrix<f64>) -> Option<DMatrix<f64>> {
             a[k * m + c] *= piv;
             inv[k * m + c] *= piv;
         }
-        let (ak, ik): (Vec<f64>, Vec<f64>) = (
-            a[k * m..(k + 1) * m].to_vec(),
-            inv[k * m..(k + 1) * m].to_vec(),
-        );
+        ak.copy_from_slice(&a[k * m..(k + 1) * m]);
+        ik.copy_from_slice(&inv[k * m..(k + 1) * m]);
         for i in 0..m {
             let f = a[i * m + k];
             if i == k || f == 0.0 {
@@ -398,11 +397,21 @@ impl Simplex {
                 .sum();
         }
         for j in 0..lp.n + lp.m {
-            self.d[j] = if self.status[j] == Status::Basic {
+            // fixed columns never enter: their reduced costs are filled in at the optimum
+            self.d[j] = if self.status[j] == Status::Basic || lp.lo[j] == lp.up[j] {
                 0.0
             } else {
                 lp.c[j] - lp.dot(j, &self.pi)
             };
+        }
+    }
+
+    /// The reduced costs of the fixed columns (their bound multipliers).
+    fn fixed_reduced_costs(&mut self, lp: &Lp) {
+        for j in 0..lp.n + lp.m {
+            if self.status[j] != Status::Basic && lp.lo[j] == lp.up[j] {
+                self.d[j] = lp.c[j] - lp.dot(j, &self.pi);
+            }
         }
     }
 
@@ -477,6 +486,7 @@ impl Simplex {
                     }
                 }
                 if !flipped {
+                    self.fixed_reduced_costs(lp);
                     return Outcome::Optimal;
                 }
                 cleanups += 1;
