@@ -15,9 +15,11 @@
 //! n_dof) is updated by elementary row operations and recomputed by Gauss-Jordan elimination
 //! with partial pivoting every [`REFACTOR`] pivots and before the result is checked.
 //!
-//! A result is returned only after it is verified: A z = b and the bounds to 1e-9 relative to
-//! the problem's scale, reduced costs of the right sign to 1e-9 relative to the costs. The
-//! caller falls back to the interior-point path ([`super::conic`]) otherwise.
+//! A result is returned only after it is verified from a fresh inverse: A z = b to 1e-9
+//! relative to the size of its terms, the bounds, and reduced costs of the right sign to
+//! 1e-8 relative to the largest cost. The caller falls back to the interior-point path
+//! ([`super::conic`]) otherwise. Infeasibility is reported only on a proof that uses no
+//! artificial bound (a row of the tableau that cannot reach its bound).
 
 use super::minmax::Step;
 use super::{Criterion, Problem, RecruitError, Solution};
@@ -156,48 +158,63 @@ enum Outcome {
 }
 
 /// Inverse by Gauss-Jordan elimination with partial pivoting; `None` if a pivot falls below
-/// 1e-11 of the largest entry.
-fn invert(mut a: DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let m = a.nrows();
-    let mut inv = DMatrix::identity(m, m);
+/// 1e-11 of the largest entry. (Row-major work arrays: the row operations are contiguous.)
+fn invert(b: DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let m = b.nrows();
     if m == 0 {
-        return Some(inv);
+        return Some(b);
     }
-    let scale = a.amax();
+    let scale = b.amax();
     if !(scale > 0.0 && scale.is_finite()) {
         return None;
     }
+    let mut a = vec![0.0; m * m];
+    let mut inv = vec![0.0; m * m];
+    for i in 0..m {
+        for c in 0..m {
+            a[i * m + c] = b[(i, c)];
+        }
+        inv[i * m + i] = 1.0;
+    }
+    let (mut ak, mut ik) = (vec![0.0; m], vec![0.0; m]);
     for k in 0..m {
         let mut p = k;
         for i in k + 1..m {
-            if a[(i, k)].abs() > a[(p, k)].abs() {
+            if a[i * m + k].abs() > a[p * m + k].abs() {
                 p = i;
             }
         }
-        if !(a[(p, k)].abs() > 1e-11 * scale) {
+        // (also stops on a NaN)
+        if a[p * m + k].abs().partial_cmp(&(1e-11 * scale)) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         if p != k {
-            a.swap_rows(p, k);
-            inv.swap_rows(p, k);
+            for c in 0..m {
+                a.swap(p * m + c, k * m + c);
+                inv.swap(p * m + c, k * m + c);
+            }
         }
-        let piv = 1.0 / a[(k, k)];
+        let piv = 1.0 / a[k * m + k];
         for c in 0..m {
-            a[(k, c)] *= piv;
-            inv[(k, c)] *= piv;
+            a[k * m + c] *= piv;
+            inv[k * m + c] *= piv;
         }
+        ak.copy_from_slice(&a[k * m..(k + 1) * m]);
+        ik.copy_from_slice(&inv[k * m..(k + 1) * m]);
         for i in 0..m {
-            let f = a[(i, k)];
+            let f = a[i * m + k];
             if i == k || f == 0.0 {
                 continue;
             }
-            for c in 0..m {
-                a[(i, c)] -= f * a[(k, c)];
-                inv[(i, c)] -= f * inv[(k, c)];
+            for (x, y) in a[i * m..(i + 1) * m].iter_mut().zip(&ak) {
+                *x -= f * y;
+            }
+            for (x, y) in inv[i * m..(i + 1) * m].iter_mut().zip(&ik) {
+                *x -= f * y;
             }
         }
     }
-    Some(inv)
+    Some(DMatrix::from_row_slice(m, m, &inv))
 }
 
 struct Simplex {
@@ -265,9 +282,7 @@ impl Simplex {
             if s.status[j] == Status::Basic {
                 continue;
             }
-            s.status[j] = if lp.lo[j] == lp.up[j] {
-                Status::Lower
-            } else if s.d[j] > s.tol_d {
+            s.status[j] = if lp.lo[j] == lp.up[j] || s.d[j] > s.tol_d {
                 Status::Lower
             } else if s.d[j] < -s.tol_d {
                 Status::Upper
@@ -382,11 +397,21 @@ impl Simplex {
                 .sum();
         }
         for j in 0..lp.n + lp.m {
-            self.d[j] = if self.status[j] == Status::Basic {
+            // fixed columns never enter: their reduced costs are filled in at the optimum
+            self.d[j] = if self.status[j] == Status::Basic || lp.lo[j] == lp.up[j] {
                 0.0
             } else {
                 lp.c[j] - lp.dot(j, &self.pi)
             };
+        }
+    }
+
+    /// The reduced costs of the fixed columns (their bound multipliers).
+    fn fixed_reduced_costs(&mut self, lp: &Lp) {
+        for j in 0..lp.n + lp.m {
+            if self.status[j] != Status::Basic && lp.lo[j] == lp.up[j] {
+                self.d[j] = lp.c[j] - lp.dot(j, &self.pi);
+            }
         }
     }
 
@@ -461,6 +486,7 @@ impl Simplex {
                     }
                 }
                 if !flipped {
+                    self.fixed_reduced_costs(lp);
                     return Outcome::Optimal;
                 }
                 cleanups += 1;
@@ -825,7 +851,8 @@ fn verify(problem: &Problem, sol: &Solution, lp: &Lp, s: &Simplex) -> bool {
             sum += t;
             size = size.max(t.abs());
         }
-        if !((sum - problem.b[r]).abs() <= TOL * size.max(1.0)) {
+        let ok = (sum - problem.b[r]).abs() <= TOL * size.max(1.0);
+        if !ok {
             return false;
         }
     }
@@ -909,9 +936,8 @@ pub(super) fn minmax_step(
         })
         .unwrap_or_default();
     for &(i, sg) in &cands {
-        if !(problem.lower[i].is_finite() && problem.upper[i].is_finite())
-            && !rows.contains(&(i, sg))
-        {
+        let bounded = problem.lower[i].is_finite() && problem.upper[i].is_finite();
+        if !bounded && !rows.contains(&(i, sg)) {
             rows.push((i, sg));
         }
     }
@@ -971,7 +997,7 @@ pub(super) fn minmax_step(
                     for r in 0..m {
                         h[n + r] = ps[na + 1 + pk + r];
                     }
-                } else if ps.len() >= na + 1 {
+                } else if ps.len() > na {
                     h[..na + 1].copy_from_slice(&ps[..na + 1]);
                     for r in 0..m {
                         h[n + r] = Status::Basic;
