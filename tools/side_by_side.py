@@ -4,10 +4,16 @@ other on this machine, with both times and their ratio.
     python3 tools/side_by_side.py [--case gait2392|gait10dof18musc|all] [--myoforce PATH]
 
 Both solve p = 2 (activation squared), no muscle physiology, the same frames. Times:
-whole process (model load included) and per frame of the analysis alone (model load
-excluded: OpenSim's AnalyzeTool run, myoforce's own `solve` time from its summary).
+- whole process: OpenSim's Python script from the tool's set-up to the end of its run, the
+  `myoforce run` process from start to exit (reading, model load, analysis, writing results);
+- per frame, model load included: those whole times divided by the frames;
+- per frame, model load excluded: OpenSim's AnalyzeTool.run() (which still reads the
+  motion and loads, but not the model) per frame; myoforce's frame loop per frame (the sum
+  of its `solve_us`, kinematics to the accuracy check) and, of that, the recruitment alone
+  (`recruit_us`), with the paths the frames took.
 Needs `pip install opensim numpy` and ../shared/data.
 """
+import collections
 import argparse
 import json
 import os
@@ -90,7 +96,10 @@ def myoforce_run(exe, c, out, t0, t1):
         sys.exit("myoforce failed:\n" + p.stderr)
     s = json.load(open(os.path.join(out, "summary.json")))
     analysis = sum(f["solve_us"] for f in s["frames"]) * 1e-6
-    return dict(frames=s["n_frames"], solved=s["n_solved"], whole_s=whole, analysis_s=analysis)
+    recruit = sum(f.get("recruit_us", 0.0) for f in s["frames"]) * 1e-6
+    paths = collections.Counter(f.get("path", "none") for f in s["frames"])
+    return dict(frames=s["n_frames"], solved=s["n_solved"], whole_s=whole, analysis_s=analysis,
+                recruit_s=recruit, paths=dict(paths))
 
 
 def main():
@@ -103,12 +112,20 @@ def main():
         with tempfile.TemporaryDirectory() as d:
             o = opensim_so(c, os.path.join(d, "opensim"))
             m = myoforce_run(a.myoforce, c, os.path.join(d, "myoforce"), o["t0"], o["t1"])
-        print(f"{name}: OpenSim {o['frames']} frames, myoforce {m['frames']} ({m['solved']} solved)")
-        print(f"  whole process: OpenSim {o['whole_s']:.3f} s, myoforce {m['whole_s']:.3f} s, "
-              f"ratio {o['whole_s'] / m['whole_s']:.0f}x")
-        po, pm = o["analysis_s"] / o["frames"], m["analysis_s"] / max(m["frames"], 1)
-        print(f"  per frame, analysis only: OpenSim {po * 1e3:.2f} ms, myoforce {pm * 1e3:.3f} ms, "
-              f"ratio {po / pm:.0f}x")
+        nf_o, nf_m = o["frames"], max(m["frames"], 1)
+        print(f"{name}: OpenSim {nf_o} frames, myoforce {m['frames']} ({m['solved']} solved; "
+              f"paths {m['paths']})")
+        print(f"  whole process:        OpenSim {o['whole_s']:8.3f} s,   myoforce {m['whole_s']:8.3f} s,"
+              f"   ratio {o['whole_s'] / m['whole_s']:7.1f}x")
+        po, pm = o["whole_s"] / nf_o, m["whole_s"] / nf_m
+        print(f"  per frame, model load included: OpenSim {po * 1e3:8.3f} ms, myoforce {pm * 1e3:8.3f} ms,"
+              f" ratio {po / pm:7.1f}x")
+        po, pm = o["analysis_s"] / nf_o, m["analysis_s"] / nf_m
+        print(f"  per frame, model load excluded: OpenSim {po * 1e3:8.3f} ms, myoforce {pm * 1e3:8.3f} ms,"
+              f" ratio {po / pm:7.1f}x")
+        pr = m["recruit_s"] / nf_m
+        print(f"    of which myoforce's recruitment: {pr * 1e3:.4f} ms per frame "
+              f"(OpenSim's analysis per frame / that: {po / pr:.0f}x)")
 
 
 if __name__ == "__main__":

@@ -1,13 +1,20 @@
 //! Whole-trial benchmarks: the built-in lower limb (47 muscle elements of Tab A.6) over its
 //! 201-frame gait cycle, every criterion of the dissertation's Tab 3.3, and classic inverse
 //! dynamics; the OpenSim gait2392 Static Optimization case of ../shared/data (skipped with a
-//! message where absent). The process's peak resident memory is printed at the end.
+//! message where absent). The recruitment alone (every frame's problem built beforehand,
+//! solved in sequence with the previous frame's solution as the warm start, as the trial
+//! loop does) separates it from the mechanics. The process's peak resident memory is
+//! printed at the end.
 
 use criterion::{criterion_group, criterion_main, Criterion as Bench};
 use myoforce::drivers::{self, DriverOptions};
 use myoforce::optimization::{self, Shift};
-use myoforce::recruit::{Criterion, Design, RecruitSettings, Scaling};
-use myoforce::{inverse_dynamics, loads, Workspace};
+use myoforce::recruit::{
+    self, Criterion, Design, Problem, RecruitSettings, RecruitWorkspace, Scaling, Solution,
+};
+use myoforce::{
+    equilibrium, inverse_dynamics, kinematics, loads, muscles, reactions, reduce, Workspace,
+};
 use myoforce_io::{builtin, model_toml, motion};
 use std::path::Path;
 
@@ -62,6 +69,73 @@ fn demo_trial() -> (myoforce::Model, drivers::Drivers, loads::LoadTable) {
     (model, d, l)
 }
 
+/// Every frame's recruitment problem of a trial (the trial loop's mechanics, then
+/// `build_problem`).
+fn problems(
+    model: &myoforce::Model,
+    d: &drivers::Drivers,
+    l: &loads::LoadTable,
+    settings: &RecruitSettings,
+) -> Vec<Problem> {
+    let mut ws = Workspace::new(model);
+    let shift = vec![0.0; model.muscles.len()];
+    let n_dof = ws.dropped_rows.len();
+    let mut out = Vec::new();
+    for f in 0..d.n_frames() {
+        d.frame(f, &mut ws.q, &mut ws.qd, &mut ws.qdd);
+        if kinematics::analyse(model, &mut ws).is_err() {
+            continue;
+        }
+        equilibrium::right_hand_side(model, l.frame(f), &mut ws);
+        reactions::resultant(&mut ws);
+        muscles::columns(model, &mut ws);
+        if reduce::reduce(model, &mut ws).is_err() {
+            continue;
+        }
+        let mut p = Problem::new(n_dof, model.muscles.len(), model.n_actuators());
+        if recruit::build_problem(model, &ws, settings, &shift, &mut p).is_ok() {
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Solves `problems` in sequence, each from the previous one's solution, as the trial loop.
+fn recruit_all(
+    criterion: &Criterion,
+    problems: &[Problem],
+    rws: &mut RecruitWorkspace,
+    sol: &mut [Solution; 2],
+) {
+    for (f, p) in problems.iter().enumerate() {
+        let (a, b) = sol.split_at_mut(1);
+        let (prev, cur) = if f % 2 == 0 {
+            (&b[0], &mut a[0])
+        } else {
+            (&a[0], &mut b[0])
+        };
+        let previous = (f > 0).then_some(prev);
+        if let Ok(path) = recruit::solve_into(criterion, p, previous, rws, cur) {
+            if path != recruit::Path::DualNewton {
+                recruit::polish_in(p, cur, rws);
+            }
+        }
+    }
+}
+
+fn bench_recruitment(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    criterion: Criterion,
+    problems: &[Problem],
+) {
+    let mut rws = RecruitWorkspace::default();
+    let mut sol = [Solution::default(), Solution::default()];
+    group.bench_function(name, |b| {
+        b.iter(|| recruit_all(&criterion, problems, &mut rws, &mut sol))
+    });
+}
+
 fn bench_trials(c: &mut Bench) {
     let (model, d, l) = demo_trial();
     let mut ws = Workspace::new(&model);
@@ -81,6 +155,27 @@ fn bench_trials(c: &mut Bench) {
             group.bench_function(name, |b| {
                 b.iter(|| optimization::run(&model, &d, &l, &settings, &shift, &mut ws))
             });
+        }
+        for (name, criterion) in [
+            (
+                "recruitment only, polynomial p=2",
+                Criterion::Polynomial { p: 2.0 },
+            ),
+            (
+                "recruitment only, polynomial p=3",
+                Criterion::Polynomial { p: 3.0 },
+            ),
+            (
+                "recruitment only, soft saturation p=2",
+                Criterion::SoftSaturation { p: 2.0 },
+            ),
+        ] {
+            let settings = RecruitSettings {
+                criterion,
+                ..Default::default()
+            };
+            let problems = problems(&model, &d, &l, &settings);
+            bench_recruitment(&mut group, name, criterion, &problems);
         }
     }
     group.finish();
@@ -137,6 +232,13 @@ fn bench_gait2392(c: &mut Bench) {
     group.bench_function("quadratic, activations", |b| {
         b.iter(|| optimization::run(&model, &d, &l, &settings, &shift, &mut ws))
     });
+    let problems = problems(&model, &d, &l, &settings);
+    bench_recruitment(
+        &mut group,
+        "recruitment only, quadratic",
+        settings.criterion,
+        &problems,
+    );
     group.finish();
 }
 

@@ -1,5 +1,5 @@
 //! `myoforce batch`: the same results, byte for byte, whatever `--jobs` is (but the timing
-//! fields: `solve_us` in each trial's summary.json, `seconds` in batch_summary.json); a
+//! fields: `solve_us` and `recruit_us` in each trial's summary.json, `seconds` in batch_summary.json); a
 //! failing trial is reported and the others finish.
 
 use std::path::{Path, PathBuf};
@@ -149,6 +149,8 @@ fn results_are_the_same_whatever_the_jobs() {
             let n = without(&mut x, key);
             assert_eq!(n, without(&mut y, key));
             assert!(n > 0, "{}: no {key}", f.display());
+            // the recruitment's own time, where frames report it
+            assert_eq!(without(&mut x, "recruit_us"), without(&mut y, "recruit_us"));
             assert_eq!(x, y, "{} differs beyond {key}", f.display());
         } else {
             assert!(

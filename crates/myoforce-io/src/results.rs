@@ -205,7 +205,13 @@ pub struct RecruitFrameSummary {
     pub max_activation: f64,
     pub objective: f64,
     pub condition: f64,
+    /// the whole frame (kinematics to the accuracy check), microseconds
     pub solve_us: f64,
+    /// the recruitment alone, microseconds
+    pub recruit_us: f64,
+    /// the recruitment path that solved the frame
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<String>,
     pub solver_iterations: u32,
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub almost_solved: bool,
@@ -270,6 +276,8 @@ pub fn recruit_summary(
             objective: f.objective,
             condition: f.condition,
             solve_us: f.solve_us,
+            recruit_us: f.recruit_us,
+            path: f.path.map(|p| p.label().to_string()),
             solver_iterations: f.solver_iterations,
             almost_solved: f.almost_solved,
         })

@@ -623,3 +623,62 @@ fn diagnose(model: &Model, ws: &Workspace, problem: &Problem) -> Vec<(usize, f64
         Err(_) => Vec::new(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// The tridiagonal QL eigenvalues agree with nalgebra's symmetric eigensolver, and the
+    /// condition number with the ratio of the extreme singular values of the SVD.
+    #[test]
+    fn condition_matches_the_singular_values() {
+        for (m, n) in [(1, 4), (2, 7), (5, 47), (23, 98)] {
+            let mut p = Problem::new(m, 0, n);
+            p.a = DMatrix::from_fn(m, n, |i, j| {
+                (((i * 131 + j * 71) % 97) as f64 / 97.0 - 0.5) * (1.0 + (i % 3) as f64)
+            });
+            let g = &p.a * p.a.transpose();
+            let mut want: Vec<f64> = g.clone().symmetric_eigenvalues().iter().copied().collect();
+            want.sort_by(f64::total_cmp);
+            let mut work = g.as_slice().to_vec();
+            let (mut d, mut e) = (vec![0.0; m], vec![0.0; m]);
+            assert!(symmetric_eigenvalues(&mut work, m, &mut d, &mut e));
+            d.sort_by(f64::total_cmp);
+            let top = want[m - 1];
+            for (a, b) in d.iter().zip(&want) {
+                assert!((a - b).abs() <= 1e-12 * top, "{m}: {a} vs {b}");
+            }
+            let s = p.a.singular_values();
+            let svd = s.max() / s.min();
+            let mut buffers = FrameBuffers {
+                recruit: RecruitWorkspace::default(),
+                forces: nalgebra::DVector::zeros(n),
+                reduced: nalgebra::DVector::zeros(1),
+                gram: Vec::new(),
+                diag: Vec::new(),
+                off: Vec::new(),
+            };
+            let c = condition(&p, &mut buffers);
+            assert!((c - svd).abs() <= 1e-9 * svd, "{m} x {n}: {c} vs {svd}");
+        }
+        // a rank-deficient matrix reads as infinite
+        let mut p = Problem::new(3, 0, 5);
+        p.a = DMatrix::from_fn(3, 5, |i, j| {
+            if i == 2 {
+                (j + 1) as f64
+            } else {
+                ((i + 1) * (j + 1)) as f64
+            }
+        });
+        let mut buffers = FrameBuffers {
+            recruit: RecruitWorkspace::default(),
+            forces: nalgebra::DVector::zeros(5),
+            reduced: nalgebra::DVector::zeros(1),
+            gram: Vec::new(),
+            diag: Vec::new(),
+            off: Vec::new(),
+        };
+        assert_eq!(condition(&p, &mut buffers), f64::INFINITY);
+    }
+}

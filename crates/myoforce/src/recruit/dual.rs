@@ -1,14 +1,14 @@
 //! A dedicated path for the smooth separable criteria: the polynomial criterion with p > 1
 //! (Eqn 2.21) and soft saturation (Eqn 2.22), by Newton's method on the dual.
 //!
-//! For multipliers y of A z = b, with c = A^T y, every z_i minimizes g_i(alpha_i z_i - beta_i)
-//! + c_i z_i over [lower_i, upper_i] in closed form: the stationary argument solves
-//! g_i'(x_i) = -c_i / alpha_i (`|x|^p`: x = sign(s) (|s|/p)^(1/(p-1)); soft saturation:
-//! |x| = (q / (1 + q))^(1/p) with q = |s|^(p/(p-1))), then z_i = (x_i + beta_i) / alpha_i is
-//! clipped to the bounds. The dual function phi(y) = min_z L(z, y) is concave and
-//! differentiable with gradient r(y) = A z(y) - b; its (generalized) Hessian is
-//! -A_F W A_F^T over the variables F strictly inside their bounds, W_i = 1 / (alpha_i^2
-//! g_i''(x_i)).
+//! For multipliers y of A z = b, with c = A^T y, every z_i minimizes the Lagrangian term
+//! g_i(alpha_i z_i - beta_i) plus c_i z_i over [lower_i, upper_i] in closed form: the
+//! stationary argument solves g_i'(x_i) = -c_i / alpha_i (for `|x|^p`,
+//! x = sign(s) (|s|/p)^(1/(p-1)); for soft saturation, |x| = (q / (1 + q))^(1/p) with
+//! q = |s|^(p/(p-1))), then z_i = (x_i + beta_i) / alpha_i is clipped to the bounds. The dual
+//! function phi(y) = min_z L(z, y) is concave and differentiable with gradient
+//! r(y) = A z(y) - b; its (generalized) Hessian is minus A_F W A_F^T over the variables F
+//! strictly inside their bounds, W_i = 1 / (alpha_i^2 g_i''(x_i)).
 //!
 //! The iteration (a semismooth Newton method):
 //! - start: one Newton step on the equations linearized at the previous frame's solution
@@ -51,7 +51,7 @@ const STALL_ITERATIONS: usize = 4;
 /// of |x|^p vanishes at x = 0 for p > 2 and is infinite for p < 2)
 const MIN_ARGUMENT: f64 = 1e-4;
 /// range of the weight of the clipped variables in the Newton matrix
-const DELTA_MIN: f64 = 1e-8;
+const DELTA_MIN: f64 = 1e-12;
 const DELTA_MAX: f64 = 1.0;
 /// trial steps of the line search
 const LINE_SEARCH_STEPS: usize = 40;
@@ -93,10 +93,10 @@ impl Term {
     #[inline]
     fn argument(self, s: f64) -> f64 {
         match self {
-            Term::Power { p, .. } if p == 2.0 => 0.5 * s,
+            Term::Power { p: 2.0, .. } => 0.5 * s,
             Term::Power { p, inv } => s.signum() * (s.abs() / p).powf(inv),
             // |x| = sqrt(q / (1 + q)) written so that it neither overflows nor divides 0 by 0
-            Term::Soft { p, .. } if p == 2.0 => s.signum() / (1.0 + 1.0 / (s * s)).sqrt(),
+            Term::Soft { p: 2.0, .. } => s.signum() / (1.0 + 1.0 / (s * s)).sqrt(),
             Term::Soft { p, inv } => {
                 let q = s.abs().powf(inv);
                 s.signum() * (1.0 / (1.0 + 1.0 / q)).powf(1.0 / p)
@@ -107,7 +107,7 @@ impl Term {
     /// g(x).
     fn value(self, x: f64) -> f64 {
         match self {
-            Term::Power { p, .. } if p == 2.0 => x * x,
+            Term::Power { p: 2.0, .. } => x * x,
             Term::Power { p, .. } => x.abs().powf(p),
             Term::Soft { p, .. } => -(1.0 - x.abs().powf(p)).max(0.0).powf(1.0 / p),
         }
@@ -118,7 +118,7 @@ impl Term {
     fn slope(self, x: f64) -> f64 {
         let (ax, s) = (x.abs(), x.signum());
         match self {
-            Term::Power { p, .. } if p == 2.0 => 2.0 * x,
+            Term::Power { p: 2.0, .. } => 2.0 * x,
             Term::Power { p, .. } => p * ax.powf(p - 1.0) * s,
             Term::Soft { p, .. } => {
                 ax.powf(p - 1.0) * s * (1.0 - ax.powf(p)).max(1e-300).powf(1.0 / p - 1.0)
@@ -140,7 +140,7 @@ impl Term {
     #[inline]
     fn curvature(self, x: f64) -> f64 {
         match self {
-            Term::Power { p, .. } if p == 2.0 => 2.0,
+            Term::Power { p: 2.0, .. } => 2.0,
             Term::Power { p, .. } => p * (p - 1.0) * x.abs().max(MIN_ARGUMENT).powf(p - 2.0),
             Term::Soft { p, .. } => {
                 let ax = x.abs().max(MIN_ARGUMENT);
@@ -206,6 +206,8 @@ pub struct DualWorkspace {
     assigned: Vec<i8>,
     /// weighted columns as rows (see `gram`)
     bt: Vec<f64>,
+    /// `h` holds the factor of h_free + delta h_clip for this delta
+    factored: Option<f64>,
     /// Newton iterations of the last call
     pub iterations: usize,
 }
@@ -443,6 +445,7 @@ impl Dual<'_> {
                         rank_one(to, m, w, col);
                         rank_one(from, m, -w, col);
                         ws.assigned[i] = ws.state[i];
+                        ws.factored = None;
                     }
                 }
                 return;
@@ -463,25 +466,40 @@ impl Dual<'_> {
             &mut ws.h_clip,
         );
         ws.assigned.copy_from_slice(&ws.state);
+        ws.factored = None;
     }
 
     /// Factors h_free + delta h_clip (plus a trace-relative ridge that keeps it definite
-    /// when A is rank deficient) and solves it for `rhs` into `out`.
+    /// when A is rank deficient), unless `ws.h` holds that factor already, and solves it for
+    /// r (`use_r`) or `rhs` into `d`.
     fn newton_solve(&self, ws: &mut DualWorkspace, delta: f64, use_r: bool) -> bool {
         let m = self.pr.n_dof();
-        let mut diag = 0.0f64;
-        for j in 0..m {
-            diag = diag.max(ws.h_free[j * m + j] + ws.h_clip[j * m + j]);
-        }
-        let ridge = 1e-13 * diag.max(1e-300);
-        for j in 0..m {
-            for k in j..m {
-                ws.h[j * m + k] = ws.h_free[j * m + k] + delta * ws.h_clip[j * m + k];
+        if ws.factored != Some(delta) {
+            ws.factored = None;
+            let mut diag = 0.0f64;
+            for j in 0..m {
+                diag = diag.max(ws.h_free[j * m + j] + ws.h_clip[j * m + j]);
             }
-            ws.h[j * m + j] += ridge;
+            let ridge = 1e-13 * diag.max(1e-300);
+            for j in 0..m {
+                let (h, f, c) = (
+                    &mut ws.h[j * m + j..(j + 1) * m],
+                    &ws.h_free[j * m + j..(j + 1) * m],
+                    &ws.h_clip[j * m + j..(j + 1) * m],
+                );
+                for ((h, f), c) in h.iter_mut().zip(f).zip(c) {
+                    *h = f + delta * c;
+                }
+                h[0] += ridge;
+            }
+            if !cholesky(&mut ws.h, m) {
+                return false;
+            }
+            ws.factored = Some(delta);
         }
         let rhs = if use_r { &ws.r } else { &ws.rhs };
-        cholesky_solve(&mut ws.h, m, rhs, &mut ws.d)
+        cholesky_solve(&ws.h, m, rhs, &mut ws.d);
+        true
     }
 
     /// The start from a previous solution `z0` and its active set (module doc), or with every
@@ -539,6 +557,7 @@ impl Dual<'_> {
             &mut ws.h_clip,
         );
         ws.assigned.copy_from_slice(&ws.state);
+        ws.factored = None;
         if !self.newton_solve(ws, DELTA_MIN, false) || ws.d.iter().any(|v| !v.is_finite()) {
             return false;
         }
@@ -750,10 +769,10 @@ impl Dual<'_> {
     }
 }
 
-/// In-place Cholesky factorization of the symmetric positive definite `m` x `m` matrix `h`
-/// (column-major, lower triangle used) and solution of h d = rhs into `d`. False if `h` is
-/// not numerically positive definite.
-fn cholesky_solve(h: &mut [f64], m: usize, rhs: &[f64], d: &mut [f64]) -> bool {
+/// In-place Cholesky factorization L L^T of the symmetric positive definite `m` x `m`
+/// matrix `h` (column-major, lower triangle used). False if `h` is not numerically positive
+/// definite.
+fn cholesky(h: &mut [f64], m: usize) -> bool {
     // right-looking: column j of L, then the trailing lower triangle (columns contiguous)
     for j in 0..m {
         let s = h[j * m + j];
@@ -761,20 +780,26 @@ fn cholesky_solve(h: &mut [f64], m: usize, rhs: &[f64], d: &mut [f64]) -> bool {
             return false;
         }
         let l = s.sqrt();
+        let inv = 1.0 / l;
         h[j * m + j] = l;
         for v in &mut h[j * m + j + 1..(j + 1) * m] {
-            *v /= l;
+            *v *= inv;
         }
         let (done, rest) = h.split_at_mut((j + 1) * m);
-        let lj = &done[j * m..];
+        let lj = &done[j * m..(j + 1) * m];
         for k in j + 1..m {
             let lkj = lj[k];
             let col = &mut rest[(k - j - 1) * m + k..(k - j) * m];
-            for (v, lij) in col.iter_mut().zip(&lj[k..m]) {
+            for (v, lij) in col.iter_mut().zip(&lj[k..]) {
                 *v -= lij * lkj;
             }
         }
     }
+    true
+}
+
+/// Solves L L^T d = rhs with the factor of [`cholesky`].
+fn cholesky_solve(h: &[f64], m: usize, rhs: &[f64], d: &mut [f64]) {
     // L w = rhs (by columns), then L^T d = w (L_ki = h[i * m + k], contiguous in k)
     d[..m].copy_from_slice(&rhs[..m]);
     for j in 0..m {
@@ -788,7 +813,6 @@ fn cholesky_solve(h: &mut [f64], m: usize, rhs: &[f64], d: &mut [f64]) -> bool {
         let t = d[i] - dot(&h[i * m + i + 1..(i + 1) * m], &d[i + 1..m]);
         d[i] = t / h[i * m + i];
     }
-    true
 }
 
 /// How [`solve_in`] starts.
@@ -871,7 +895,7 @@ pub fn solve(problem: &Problem, p: f64, y0: Option<&[f64]>) -> Option<Solution> 
         &mut ws,
         &mut sol,
     )
-    .then(|| sol)
+    .then_some(sol)
 }
 
 #[cfg(test)]
@@ -885,7 +909,8 @@ mod tests {
         let rhs = [1.0, 2.0, 3.0];
         let mut h = a.as_slice().to_vec();
         let mut d = [0.0; 3];
-        assert!(cholesky_solve(&mut h, 3, &rhs, &mut d));
+        assert!(cholesky(&mut h, 3));
+        cholesky_solve(&h, 3, &rhs, &mut d);
         let back = &a * DVector::from_column_slice(&d);
         for i in 0..3 {
             assert!((back[i] - rhs[i]).abs() < 1e-14);
