@@ -1,6 +1,6 @@
 //! `myoforce study`: the chapter-3 findings on the built-in study's numbers (not only its
 //! drawing), and resuming a killed study to the same results, byte for byte (but the timing
-//! fields: `solve_us` of each run's summary.json, `cpu_seconds` of run.json and
+//! fields: `solve_us` and `recruit_us` of each run's summary.json, `cpu_seconds` of run.json and
 //! study_summary.json, and the CPU-time tables, which the report's page also shows).
 
 use std::path::{Path, PathBuf};
@@ -443,7 +443,7 @@ fn comparable(p: &Path) -> Vec<u8> {
         let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
         // run.json records the byte sizes of the files, and summary.json's size changes with its
         // timings
-        without(&mut v, &["solve_us", "cpu_seconds", "files"]);
+        without(&mut v, &["solve_us", "recruit_us", "cpu_seconds", "files"]);
         serde_json::to_vec(&v).unwrap()
     } else {
         bytes
