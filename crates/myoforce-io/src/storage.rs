@@ -113,8 +113,9 @@ impl Storage {
             ));
         }
         let labels: Vec<String> = names[1..].iter().map(|s| s.to_string()).collect();
-        for (i, l) in labels.iter().enumerate() {
-            if labels[..i].contains(l) {
+        let mut seen = std::collections::HashSet::with_capacity(labels.len());
+        for l in &labels {
+            if !seen.insert(l.as_str()) {
                 return Err(err(names_line + 1, format!("column '{l}' appears twice")));
             }
         }
@@ -277,6 +278,22 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("line 5") && e.contains("finite"), "{e}");
+    }
+
+    /// The check for a repeated column compared every pair of labels: a header of a few
+    /// hundred thousand columns (a 1 MB line) took minutes.
+    #[test]
+    fn a_repeated_column_among_many_is_found_and_named() {
+        let n = 200_000;
+        let mut text = String::from("x\nendheader\ntime");
+        for i in 0..n {
+            text.push_str(&format!("\tc{i}"));
+        }
+        text.push_str("\tc7\n");
+        let e = Storage::parse(&text, Path::new("wide.sto"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("wide.sto, line 3") && e.contains("'c7' appears twice"), "{e}");
     }
 
     #[test]

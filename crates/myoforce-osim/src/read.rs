@@ -49,6 +49,10 @@ pub fn parse_model(text: &str, path: &Path) -> Result<OsimModel, OsimError> {
     Reader { xml: &xml }.model(model, version)
 }
 
+/// How deep MultiplierFunctions may nest (OpenSim's models use one level); deeper nesting is
+/// refused rather than recursed into.
+const MAX_FUNCTION_NESTING: usize = 16;
+
 struct Reader<'x, 'a> {
     xml: &'x Xml<'a>,
 }
@@ -599,7 +603,18 @@ impl<'x, 'a> Reader<'x, 'a> {
 
     /// A function element by its tag.
     fn function(&self, f: Node) -> Result<Function, OsimError> {
+        self.function_at(f, 0)
+    }
+
+    /// A function element nested in `depth` MultiplierFunctions.
+    fn function_at(&self, f: Node, depth: usize) -> Result<Function, OsimError> {
         let xml = self.xml;
+        if depth > MAX_FUNCTION_NESTING {
+            return Err(xml.err(
+                f,
+                format!("is nested in more than {MAX_FUNCTION_NESTING} MultiplierFunctions; fold the scales into one"),
+            ));
+        }
         let tag = f.tag_name().name();
         let xy = |f: Node| -> Result<(Vec<f64>, Vec<f64>), OsimError> {
             let x = xml.numbers(f, "x")?.unwrap_or_default();
@@ -669,7 +684,7 @@ impl<'x, 'a> Reader<'x, 'a> {
                     })?;
                 Function::Multiplier {
                     scale,
-                    function: Box::new(self.function(inner)?),
+                    function: Box::new(self.function_at(inner, depth + 1)?),
                 }
             }
             other => Function::Other(other.to_string()),

@@ -15,9 +15,17 @@ pub struct Xml<'a> {
 impl<'a> Xml<'a> {
     /// Parses `text`; `path` only names it in errors.
     pub fn parse(text: &'a str, path: &Path) -> Result<Xml<'a>, OsimError> {
+        if let Some(line) = too_deep(text) {
+            return Err(OsimError::Xml {
+                path: path.to_path_buf(),
+                message: format!(
+                    "elements nested more than {MAX_DEPTH} deep at line {line}; is an element not closed?"
+                ),
+            });
+        }
         let doc = Document::parse(text).map_err(|e| OsimError::Xml {
             path: path.to_path_buf(),
-            message: e.to_string(),
+            message: syntax_error(&e, text),
         })?;
         Ok(Xml {
             path: path.to_path_buf(),
@@ -114,6 +122,90 @@ impl<'a> Xml<'a> {
                 format!("'{t}' is not a boolean; write true or false"),
             )),
         }
+    }
+}
+
+/// How deep elements may nest. roxmltree recurses once per level (a file of a few hundred
+/// thousand nested elements overflows the stack); OpenSim's files nest about 15 deep.
+const MAX_DEPTH: usize = 256;
+
+/// The line where elements first nest deeper than [`MAX_DEPTH`], if they do. A scan of the
+/// markup (comments, CDATA, processing instructions and quoted attribute values skipped) that
+/// counts start tags up and end tags down; it errs on the side of counting deeper, and the
+/// parser judges the syntax afterwards.
+fn too_deep(text: &str) -> Option<usize> {
+    let b = text.as_bytes();
+    let mut depth = 0usize;
+    let mut i = 0;
+    let skip_past = |from: usize, end: &[u8]| -> usize {
+        b[from..]
+            .windows(end.len())
+            .position(|w| w == end)
+            .map_or(b.len(), |k| from + k + end.len())
+    };
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &b[i..];
+        if rest.starts_with(b"<!--") {
+            i = skip_past(i + 4, b"-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = skip_past(i + 9, b"]]>");
+        } else if rest.starts_with(b"<?") {
+            i = skip_past(i + 2, b"?>");
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = skip_past(i + 2, b">");
+        } else if rest.starts_with(b"<!") {
+            i = skip_past(i + 2, b">");
+        } else {
+            // a start tag: to its '>' outside quotes; "/>" closes it at once
+            let mut j = i + 1;
+            let mut quote = None;
+            while j < b.len() {
+                match (quote, b[j]) {
+                    (None, q @ (b'"' | b'\'')) => quote = Some(q),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            if !(j < b.len() && b[j - 1] == b'/') {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return Some(b[..i].iter().filter(|&&c| c == b'\n').count() + 1);
+                }
+            }
+            i = j + 1;
+        }
+    }
+    None
+}
+
+/// roxmltree's message, with the place for the errors whose message has none (it gives the
+/// others as `at line:column`).
+fn syntax_error(e: &roxmltree::Error, text: &str) -> String {
+    use roxmltree::Error as E;
+    let lines = text.lines().count().max(1);
+    match e {
+        E::NoRootNode => format!("{e}: the file ({lines} line(s)) holds no XML element; is it empty or not XML?"),
+        E::UnclosedRootNode | E::UnexpectedEndOfStream => {
+            format!("{e}: the file ends (line {lines}) inside an element; is it cut short?")
+        }
+        E::DtdDetected => {
+            let line = text
+                .lines()
+                .position(|l| l.contains("<!DOCTYPE"))
+                .map_or(1, |i| i + 1);
+            format!("{e} at line {line}; remove the <!DOCTYPE> declaration")
+        }
+        E::NodesLimitReached | E::AttributesLimitReached | E::NamespacesLimitReached => {
+            format!("{e} (the whole file, {lines} line(s))")
+        }
+        _ => e.to_string(),
     }
 }
 
