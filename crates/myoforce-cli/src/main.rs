@@ -480,14 +480,6 @@ fn run_trial(t: &TrialOptions) -> Result<TrialOutcome> {
 fn convert(model: &str, out: &Path) -> Result<()> {
     let (input, _) = load_model_input(model)?;
     let b = &input.builder;
-    if !b.wrap_objects.is_empty() || !b.path_wraps.is_empty() || !b.body_actuators.is_empty() {
-        bail!(
-            "{model}: the TOML writer cannot yet write wrap objects ({}), muscle wraps ({}) or point/torque actuators ({}); converting would lose them",
-            b.wrap_objects.len(),
-            b.path_wraps.len(),
-            b.body_actuators.len()
-        );
-    }
     let stem = out
         .file_stem()
         .and_then(|s| s.to_str())

@@ -251,3 +251,106 @@ fn convert_command_writes_a_model_that_runs() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Muscle lengths (m) and the moment arms of every actuator (muscles, then reserves: m, or
+/// dimensionless) about every coordinate, at `poses` (coordinate values, rad or m).
+fn lengths_and_moment_arms(model: &Model, poses: &[Vec<f64>]) -> Vec<f64> {
+    let mut ws = Workspace::new(model);
+    let mut out = Vec::new();
+    for q in poses {
+        ws.q.copy_from_slice(q);
+        myoforce::kinematics::analyse(model, &mut ws).unwrap();
+        myoforce::muscles::columns(model, &mut ws);
+        out.extend_from_slice(&ws.muscle_length);
+        let mut arms = vec![0.0; model.n_actuators()];
+        for c in 0..model.coordinates.len() {
+            myoforce::muscles::moment_arms(&mut ws, c, &mut arms);
+            out.extend_from_slice(&arms);
+        }
+    }
+    out
+}
+
+/// Point and torque actuators of every flavour (local and global point, force and torque
+/// directions, bounded and unbounded controls) on arm26's bodies.
+const ARM_ACTUATORS: &str = r#"<OpenSimDocument Version="40000"><ForceSet name="a"><objects>
+<PointActuator name="push"><body>r_humerus</body><point>0.01 -0.2 0.02</point>
+<point_is_global>false</point_is_global><direction>0.3 0.9 -0.1</direction>
+<force_is_global>false</force_is_global><optimal_force>25</optimal_force>
+<min_control>-2</min_control><max_control>3.5</max_control></PointActuator>
+<PointActuator name="pull_global"><body>r_ulna_radius_hand</body><point>0.2 0.1 -0.05</point>
+<point_is_global>true</point_is_global><direction>1 0 0</direction>
+<force_is_global>true</force_is_global><optimal_force>10</optimal_force></PointActuator>
+<TorqueActuator name="twist"><bodyA>r_ulna_radius_hand</bodyA><bodyB>r_humerus</bodyB>
+<axis>0 0.6 0.8</axis><torque_is_global>false</torque_is_global><optimal_force>5</optimal_force>
+<max_control>1</max_control></TorqueActuator>
+<TorqueActuator name="hold"><bodyA>r_humerus</bodyA><bodyB>ground</bodyB><axis>0 0 1</axis>
+<optimal_force>100</optimal_force></TorqueActuator>
+</objects></ForceSet></OpenSimDocument>"#;
+
+/// A model with wrap objects (arm26's WrapCylinder), muscle wraps (whole-path, a range and
+/// open-ended ranges) and point and torque actuators, written and read back, is the same
+/// model: its Debug text (bodies, joints, muscles, wrap objects and wraps, reserves) is the
+/// same, and so are its muscle lengths and moment arms at several poses, to 1e-12.
+#[test]
+fn wrap_objects_and_body_actuators_round_trip() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data");
+    let model = root.join("osc-Analyze-tests/arm26.osim");
+    if !model.is_file() {
+        println!("skipped: {} is absent", model.display());
+        return;
+    }
+    let (mut a, _, _) = myoforce_osim::load_model(&model, &ConversionOptions::default()).unwrap();
+    assert!(!a.wrap_objects.is_empty() && !a.path_wraps.is_empty());
+    let (acts, report) =
+        myoforce_osim::actuators::parse_actuators(ARM_ACTUATORS, Path::new("arm_actuators.xml"))
+            .unwrap();
+    assert!(report.unconverted.is_empty(), "{report}");
+    acts.add_to(&mut a);
+    // every way a wrap's range can be given
+    let w = a.path_wraps[0].clone();
+    for (start, end) in [(Some(1), None), (None, Some(2)), (Some(0), Some(3))] {
+        a.path_wraps.push(myoforce::wrap::PathWrapSpec {
+            start,
+            end,
+            ..w.clone()
+        });
+    }
+    let dir = temp_dir("wraps");
+    let b = write_and_read(&a, &dir);
+    let (ma, mb) = (a.build().unwrap(), b.build().unwrap());
+    assert!(!ma.wrap_objects.is_empty() && ma.reserves.len() >= 4);
+    assert!(assert_same_model(&ma, &mb));
+    let nc = ma.coordinates.len();
+    let poses: Vec<Vec<f64>> = (0..5)
+        .map(|k| (0..nc).map(|c| 0.35 * k as f64 - 0.1 * c as f64).collect())
+        .collect();
+    let (la, lb) = (
+        lengths_and_moment_arms(&ma, &poses),
+        lengths_and_moment_arms(&mb, &poses),
+    );
+    assert_eq!(la.len(), lb.len());
+    assert!(la.iter().any(|&x| x != 0.0));
+    for (x, y) in la.iter().zip(&lb) {
+        assert!((x - y).abs() <= 1e-12, "{x} vs {y}");
+    }
+    // Written again, the text is the same.
+    assert_eq!(
+        model_toml::write_model_with_loads(&a, "model_loads.sto"),
+        model_toml::write_model_with_loads(&b, "model_loads.sto")
+    );
+    // and `myoforce convert` writes it
+    let out = dir.join("arm26.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_myoforce"))
+        .args(["convert", "--model"])
+        .arg(&model)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (c, _, _) = myoforce_osim::load_model(&model, &ConversionOptions::default()).unwrap();
+    let read = model_toml::read_model(&out).unwrap().build().unwrap();
+    assert!(assert_same_model(&c.build().unwrap(), &read));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -10,7 +10,10 @@ use myoforce::model::{
     AxisSpec, BalancedBy, BodySpec, CoordinateKind, CoordinateSpec, ExternalLoadSpec, Frame,
     JointKindSpec, JointSpec, Model, ModelBuilder, ModelError,
 };
-use myoforce::muscle::{ConditionSpec, MovingSpec, MuscleSpec, PathPointSpec, ReserveSpec};
+use myoforce::muscle::{
+    BodyActuatorKindSpec, BodyActuatorSpec, ConditionSpec, MovingSpec, MuscleSpec, PathPointSpec,
+    ReserveSpec,
+};
 use nalgebra::Vector3;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -61,6 +64,33 @@ struct ModelFile {
     /// surfaces muscles wrap over (crate::wrap_toml)
     #[serde(default)]
     wrap_object: Vec<crate::wrap_toml::WrapObjectToml>,
+    #[serde(default)]
+    body_actuator: Vec<BodyActuatorToml>,
+}
+
+/// A point or torque actuator (OpenSim's PointActuator, TorqueActuator): a reserve that
+/// applies a force at a point of a body, or a torque between two bodies.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BodyActuatorToml {
+    name: String,
+    /// `point` or `torque`
+    #[serde(rename = "type")]
+    kind: String,
+    optimal_force: f64,
+    min_control: Option<f64>,
+    max_control: Option<f64>,
+    /// point: the body, m in its frame (or ground's with `point_is_global`)
+    body: Option<String>,
+    point: Option<[f64; 3]>,
+    point_is_global: Option<bool>,
+    direction: Option<[f64; 3]>,
+    force_is_global: Option<bool>,
+    /// torque: on `body_a`, its opposite on `body_b`, about `axis`
+    body_a: Option<String>,
+    body_b: Option<String>,
+    axis: Option<[f64; 3]>,
+    torque_is_global: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -311,7 +341,78 @@ pub fn parse_model(
     for r in file.reserve {
         b.reserve(reserve_spec(r));
     }
+    for a in file.body_actuator {
+        b.body_actuator(body_actuator_spec(a, source)?);
+    }
     Ok(b)
+}
+
+fn body_actuator_spec(
+    a: BodyActuatorToml,
+    source: &Path,
+) -> Result<BodyActuatorSpec, ModelFileError> {
+    let bad = |problem: String| ModelFileError::Entry {
+        path: source.to_path_buf(),
+        entry: format!("body_actuator '{}'", a.name),
+        problem,
+    };
+    let need = |v: Option<String>, key: &str| {
+        v.ok_or_else(|| bad(format!("a {} actuator needs `{key}`", a.kind)))
+    };
+    let given = |keys: &[(&str, bool)]| -> Result<(), ModelFileError> {
+        match keys.iter().find(|(_, present)| *present) {
+            Some((k, _)) => Err(bad(format!("`{k}` does not apply to a {} actuator", a.kind))),
+            None => Ok(()),
+        }
+    };
+    let kind = match a.kind.as_str() {
+        "point" => {
+            given(&[
+                ("body_a", a.body_a.is_some()),
+                ("body_b", a.body_b.is_some()),
+                ("axis", a.axis.is_some()),
+                ("torque_is_global", a.torque_is_global.is_some()),
+            ])?;
+            BodyActuatorKindSpec::Point {
+                body: need(a.body.clone(), "body")?,
+                point: a.point.unwrap_or([0.0; 3]),
+                point_is_global: a.point_is_global.unwrap_or(false),
+                direction: a
+                    .direction
+                    .ok_or_else(|| bad("a point actuator needs `direction = [x, y, z]`".into()))?,
+                force_is_global: a.force_is_global.unwrap_or(false),
+            }
+        }
+        "torque" => {
+            given(&[
+                ("body", a.body.is_some()),
+                ("point", a.point.is_some()),
+                ("point_is_global", a.point_is_global.is_some()),
+                ("direction", a.direction.is_some()),
+                ("force_is_global", a.force_is_global.is_some()),
+            ])?;
+            BodyActuatorKindSpec::Torque {
+                body_a: need(a.body_a.clone(), "body_a")?,
+                body_b: need(a.body_b.clone(), "body_b")?,
+                axis: a
+                    .axis
+                    .ok_or_else(|| bad("a torque actuator needs `axis = [x, y, z]`".into()))?,
+                torque_is_global: a.torque_is_global.unwrap_or(true),
+            }
+        }
+        other => {
+            return Err(bad(format!(
+                "type = \"{other}\"; use \"point\" or \"torque\""
+            )))
+        }
+    };
+    Ok(BodyActuatorSpec {
+        name: a.name,
+        kind,
+        optimal_force: a.optimal_force,
+        min_control: a.min_control.unwrap_or(f64::NEG_INFINITY),
+        max_control: a.max_control.unwrap_or(f64::INFINITY),
+    })
 }
 
 fn muscle_spec(m: MuscleToml, source: &Path) -> Result<MuscleSpec, ModelFileError> {

@@ -31,12 +31,15 @@ pub(crate) struct WrapObjectToml {
 }
 
 /// One wrap of a muscle: `{ object = "name", range = [first, last] }` (1-based path points,
-/// default: the whole path).
+/// default: the whole path), or only one end, `first = n` or `last = n`, the other end being
+/// the path's.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct PathWrapToml {
     object: String,
     range: Option<[usize; 2]>,
+    first: Option<usize>,
+    last: Option<usize>,
 }
 
 /// Adds the wrap objects to the builder.
@@ -93,19 +96,28 @@ pub(crate) fn path_wraps(
     wraps
         .iter()
         .map(|w| {
-            let (start, end) = match w.range {
-                None => (None, None),
-                Some([a, b]) if a >= 1 && a <= b => (Some(a - 1), Some(b - 1)),
-                Some([a, b]) => {
-                    return Err(ModelFileError::Entry {
-                        path: source.to_path_buf(),
-                        entry: format!("muscle '{muscle}'"),
-                        problem: format!(
-                            "wrap over '{}': range = [{a}, {b}]; give the first and last path point, 1-based, first <= last",
-                            w.object
-                        ),
-                    })
+            let bad = |problem: String| ModelFileError::Entry {
+                path: source.to_path_buf(),
+                entry: format!("muscle '{muscle}'"),
+                problem: format!("wrap over '{}': {problem}", w.object),
+            };
+            let (start, end) = match (w.range, w.first, w.last) {
+                (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+                    return Err(bad("give `range = [first, last]` or `first`/`last`, not both".into()))
                 }
+                (Some([a, b]), None, None) => (Some(a), Some(b)),
+                (None, a, b) => (a, b),
+            };
+            let (start, end) = match (start, end) {
+                (Some(0), _) | (_, Some(0)) => {
+                    return Err(bad("path points are numbered from 1".into()))
+                }
+                (Some(a), Some(b)) if a > b => {
+                    return Err(bad(format!(
+                        "range = [{a}, {b}]; give the first and last path point, 1-based, first <= last"
+                    )))
+                }
+                (a, b) => (a.map(|a| a - 1), b.map(|b| b - 1)),
             };
             Ok(PathWrapSpec {
                 muscle: muscle.to_string(),

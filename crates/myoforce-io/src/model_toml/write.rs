@@ -16,7 +16,8 @@ use myoforce::model::{
     xyz_body_fixed, AxisSpec, BalancedBy, CoordinateKind, ExternalLoadSpec, Frame, JointKindSpec,
     ModelBuilder,
 };
-use myoforce::muscle::PathPointSpec;
+use myoforce::muscle::{BodyActuatorKindSpec, PathPointSpec};
+use myoforce::wrap::{PathWrapSpec, Quadrant, WrapShape};
 use nalgebra::{Matrix3, Vector3};
 use std::fmt::Write as _;
 
@@ -363,15 +364,6 @@ fn write(builder: &ModelBuilder, data_file: Option<&str>) -> (String, Vec<(Strin
         out,
         "# myoforce model (docs/model-format.md), written by `myoforce convert`"
     );
-    if !b.wrap_objects.is_empty() || !b.path_wraps.is_empty() || !b.body_actuators.is_empty() {
-        let _ = writeln!(
-            out,
-            "# NOT WRITTEN: {} wrap object(s), {} muscle wrap(s), {} point/torque actuator(s)",
-            b.wrap_objects.len(),
-            b.path_wraps.len(),
-            b.body_actuators.len()
-        );
-    }
     let _ = writeln!(out, "name = {}", string(&b.name));
     let _ = writeln!(out, "gravity = {}", nums(&b.gravity));
     if let Some(m) = b.body_mass {
@@ -560,6 +552,15 @@ fn write(builder: &ModelBuilder, data_file: Option<&str>) -> (String, Vec<(Strin
             let _ = writeln!(out, "max_force = {}", num(f));
         }
         let _ = writeln!(out, "min_force = {}", num(m.min_force));
+        let wraps: Vec<String> = b
+            .path_wraps
+            .iter()
+            .filter(|w| w.muscle == m.name)
+            .map(path_wrap)
+            .collect();
+        if !wraps.is_empty() {
+            let _ = writeln!(out, "wrap = [{}]", wraps.join(", "));
+        }
         if m.strands.len() == 1 {
             for p in &m.strands[0] {
                 path_point(&mut out, "muscle.path", p);
@@ -574,6 +575,27 @@ fn write(builder: &ModelBuilder, data_file: Option<&str>) -> (String, Vec<(Strin
         }
     }
 
+    for o in &b.wrap_objects {
+        let _ = writeln!(out, "\n[[wrap_object]]");
+        let _ = writeln!(out, "name = {}", string(&o.name));
+        let _ = writeln!(out, "body = {}", string(&o.body));
+        match o.shape {
+            WrapShape::Cylinder { radius, length } => {
+                let _ = writeln!(out, "type = \"cylinder\"");
+                let _ = writeln!(out, "radius = {}", num(radius));
+                let _ = writeln!(out, "length = {}", num(length));
+            }
+            WrapShape::Sphere { radius } => {
+                let _ = writeln!(out, "type = \"sphere\"");
+                let _ = writeln!(out, "radius = {}", num(radius));
+            }
+        }
+        let _ = writeln!(out, "location = {}", nums(&o.location));
+        let _ = writeln!(out, "xyz_body_rotation = {}", nums(&o.xyz_body_rotation));
+        let _ = writeln!(out, "quadrant = {}", string(&quadrant(&o.quadrant)));
+        let _ = writeln!(out, "active = {}", o.active);
+    }
+
     for r in &b.reserves {
         let _ = writeln!(out, "\n[[reserve]]");
         let _ = writeln!(out, "name = {}", string(&r.name));
@@ -586,7 +608,68 @@ fn write(builder: &ModelBuilder, data_file: Option<&str>) -> (String, Vec<(Strin
             let _ = writeln!(out, "max_control = {}", num(r.max_control));
         }
     }
+    for a in &b.body_actuators {
+        let _ = writeln!(out, "\n[[body_actuator]]");
+        let _ = writeln!(out, "name = {}", string(&a.name));
+        match &a.kind {
+            BodyActuatorKindSpec::Point {
+                body,
+                point,
+                point_is_global,
+                direction,
+                force_is_global,
+            } => {
+                let _ = writeln!(out, "type = \"point\"");
+                let _ = writeln!(out, "body = {}", string(body));
+                let _ = writeln!(out, "point = {}", nums(point));
+                let _ = writeln!(out, "point_is_global = {point_is_global}");
+                let _ = writeln!(out, "direction = {}", nums(direction));
+                let _ = writeln!(out, "force_is_global = {force_is_global}");
+            }
+            BodyActuatorKindSpec::Torque {
+                body_a,
+                body_b,
+                axis,
+                torque_is_global,
+            } => {
+                let _ = writeln!(out, "type = \"torque\"");
+                let _ = writeln!(out, "body_a = {}", string(body_a));
+                let _ = writeln!(out, "body_b = {}", string(body_b));
+                let _ = writeln!(out, "axis = {}", nums(axis));
+                let _ = writeln!(out, "torque_is_global = {torque_is_global}");
+            }
+        }
+        let _ = writeln!(out, "optimal_force = {}", num(a.optimal_force));
+        if a.min_control != f64::NEG_INFINITY {
+            let _ = writeln!(out, "min_control = {}", num(a.min_control));
+        }
+        if a.max_control != f64::INFINITY {
+            let _ = writeln!(out, "max_control = {}", num(a.max_control));
+        }
+    }
     (out, files)
+}
+
+/// A wrap quadrant as the format writes it: `all`, `+x`, `-y`, ...
+fn quadrant(q: &Quadrant) -> String {
+    if q.sign == 0 {
+        return "all".into();
+    }
+    let sign = if q.sign > 0 { '+' } else { '-' };
+    let axis = ['x', 'y', 'z'].get(q.axis).copied().unwrap_or('?');
+    format!("{sign}{axis}")
+}
+
+/// A muscle's wrap as an inline table; its 0-based point indices as the 1-based `range`, or
+/// `first`/`last` when one end is the path's own.
+fn path_wrap(w: &PathWrapSpec) -> String {
+    let ends = match (w.start, w.end) {
+        (None, None) => String::new(),
+        (Some(a), Some(b)) => format!(", range = [{}, {}]", a + 1, b + 1),
+        (Some(a), None) => format!(", first = {}", a + 1),
+        (None, Some(b)) => format!(", last = {}", b + 1),
+    };
+    format!("{{ object = {}{ends} }}", string(&w.wrap_object))
 }
 
 #[cfg(test)]
