@@ -498,12 +498,14 @@ fn convert(model: &str, out: &Path) -> Result<()> {
     myoforce_io::storage::write_atomic(out, text.as_bytes())
         .with_context(|| format!("writing {}", out.display()))?;
     println!(
-        "{}: {} bodies, {} joints, {} muscles, {} reserves, {} external loads written to {}",
+        "{}: {} bodies, {} joints, {} muscles, {} wrap objects, {} reserves, {} point/torque actuators, {} external loads written to {}",
         model,
         b.bodies.len(),
         b.joints.len(),
         b.muscles.len(),
+        b.wrap_objects.len(),
         b.reserves.len(),
+        b.body_actuators.len(),
         b.external_loads.len(),
         out.display()
     );

@@ -352,5 +352,26 @@ fn wrap_objects_and_body_actuators_round_trip() {
     let (c, _, _) = myoforce_osim::load_model(&model, &ConversionOptions::default()).unwrap();
     let read = model_toml::read_model(&out).unwrap().build().unwrap();
     assert!(assert_same_model(&c.build().unwrap(), &read));
+    // a model whose own ForceSet holds point and torque actuators (FX, FY, MZ)
+    let spring = root.join("osc-Analyze-tests/subject01_adjusted_spring.osim");
+    if spring.is_file() {
+        let (s, _, _) = myoforce_osim::load_model(&spring, &ConversionOptions::default()).unwrap();
+        assert_eq!(s.body_actuators.len(), 3);
+        let back = write_and_read(&s, &dir);
+        let (ms, mb) = (s.build().unwrap(), back.build().unwrap());
+        assert!(assert_same_model(&ms, &mb));
+        let poses: Vec<Vec<f64>> = (0..3)
+            .map(|k| vec![0.1 * k as f64; ms.coordinates.len()])
+            .collect();
+        let (la, lb) = (
+            lengths_and_moment_arms(&ms, &poses),
+            lengths_and_moment_arms(&mb, &poses),
+        );
+        for (x, y) in la.iter().zip(&lb) {
+            assert!((x - y).abs() <= 1e-12, "{x} vs {y}");
+        }
+    } else {
+        println!("skipped: {} is absent", spring.display());
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -92,16 +92,60 @@ fn actuator(
     let type_name = a.tag_name().name();
     let name = name_of(a).to_string();
     let component = format!("{type_name} '{name}'");
-    if xml.bool_or(a, "isDisabled", false)? || !xml.bool_or(a, "appliesForce", true)? {
+    if disabled(xml, a)? {
         report.unconverted.push(Unconverted {
             component,
             reason: "disabled".into(),
         });
         return Ok(());
     }
-    let optimal_force = xml.opt_f64(a, "optimal_force")?.unwrap_or(1.0);
-    let min_control = xml.opt_f64(a, "min_control")?.unwrap_or(f64::NEG_INFINITY);
-    let max_control = xml.opt_f64(a, "max_control")?.unwrap_or(f64::INFINITY);
+    if type_name == "CoordinateActuator" {
+        let coordinate = last_segment(xml.text(a, "coordinate").unwrap_or(""));
+        if coordinate.is_empty() {
+            return Err(xml.err(a, "has no <coordinate>; name the coordinate it drives"));
+        }
+        let (optimal_force, min_control, max_control) = controls(xml, a)?;
+        file.reserves.push(ReserveSpec {
+            name,
+            coordinate,
+            optimal_force,
+            min_control,
+            max_control,
+        });
+    } else if let Some(spec) = body_actuator(xml, a)? {
+        file.body_actuators.push(spec);
+    } else {
+        report.unconverted.push(Unconverted {
+            component,
+            reason: "force type not converted (CoordinateActuator, PointActuator and TorqueActuator are)".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Whether an actuator is switched off: `isDisabled` true (OpenSim 3) or `appliesForce` false
+/// (OpenSim 4).
+pub(crate) fn disabled(xml: &Xml, a: Node) -> Result<bool, OsimError> {
+    Ok(xml.bool_or(a, "isDisabled", false)? || !xml.bool_or(a, "appliesForce", true)?)
+}
+
+/// `optimal_force` (default 1), `min_control` and `max_control` (default unbounded).
+fn controls(xml: &Xml, a: Node) -> Result<(f64, f64, f64), OsimError> {
+    Ok((
+        xml.opt_f64(a, "optimal_force")?.unwrap_or(1.0),
+        xml.opt_f64(a, "min_control")?.unwrap_or(f64::NEG_INFINITY),
+        xml.opt_f64(a, "max_control")?.unwrap_or(f64::INFINITY),
+    ))
+}
+
+/// A `PointActuator` or `TorqueActuator` element (in an actuator file or a model's ForceSet)
+/// as the engine's spec, bodies by the last segment of their names or paths; `None` for other
+/// element types.
+pub(crate) fn body_actuator(xml: &Xml, a: Node) -> Result<Option<BodyActuatorSpec>, OsimError> {
+    let type_name = a.tag_name().name();
+    if type_name != "PointActuator" && type_name != "TorqueActuator" {
+        return Ok(None);
+    }
     let body = |tags: &[&str]| -> Result<String, OsimError> {
         for t in tags {
             if let Some(b) = xml.text(a, t) {
@@ -118,57 +162,30 @@ fn actuator(
         }
         xml.vec3_or(a, tag, [0.0; 3])
     };
-    match type_name {
-        "CoordinateActuator" => {
-            let coordinate = last_segment(xml.text(a, "coordinate").unwrap_or(""));
-            if coordinate.is_empty() {
-                return Err(xml.err(a, "has no <coordinate>; name the coordinate it drives"));
-            }
-            file.reserves.push(ReserveSpec {
-                name,
-                coordinate,
-                optimal_force,
-                min_control,
-                max_control,
-            });
+    let kind = if type_name == "PointActuator" {
+        BodyActuatorKindSpec::Point {
+            body: body(&["body", "socket_body"])?,
+            point: xml.vec3_or(a, "point", [0.0; 3])?,
+            point_is_global: xml.bool_or(a, "point_is_global", false)?,
+            direction: required3("direction")?,
+            force_is_global: xml.bool_or(a, "force_is_global", false)?,
         }
-        "PointActuator" => {
-            let kind = BodyActuatorKindSpec::Point {
-                body: body(&["body", "socket_body"])?,
-                point: xml.vec3_or(a, "point", [0.0; 3])?,
-                point_is_global: xml.bool_or(a, "point_is_global", false)?,
-                direction: required3("direction")?,
-                force_is_global: xml.bool_or(a, "force_is_global", false)?,
-            };
-            file.body_actuators.push(BodyActuatorSpec {
-                name,
-                kind,
-                optimal_force,
-                min_control,
-                max_control,
-            });
+    } else {
+        BodyActuatorKindSpec::Torque {
+            body_a: body(&["bodyA", "socket_bodyA"])?,
+            body_b: body(&["bodyB", "socket_bodyB"])?,
+            axis: required3("axis")?,
+            torque_is_global: xml.bool_or(a, "torque_is_global", true)?,
         }
-        "TorqueActuator" => {
-            let kind = BodyActuatorKindSpec::Torque {
-                body_a: body(&["bodyA", "socket_bodyA"])?,
-                body_b: body(&["bodyB", "socket_bodyB"])?,
-                axis: required3("axis")?,
-                torque_is_global: xml.bool_or(a, "torque_is_global", true)?,
-            };
-            file.body_actuators.push(BodyActuatorSpec {
-                name,
-                kind,
-                optimal_force,
-                min_control,
-                max_control,
-            });
-        }
-        _ => report.unconverted.push(Unconverted {
-            component,
-            reason: "force type not converted (CoordinateActuator, PointActuator and TorqueActuator are)".into(),
-        }),
-    }
-    Ok(())
+    };
+    let (optimal_force, min_control, max_control) = controls(xml, a)?;
+    Ok(Some(BodyActuatorSpec {
+        name: name_of(a).to_string(),
+        kind,
+        optimal_force,
+        min_control,
+        max_control,
+    }))
 }
 
 #[cfg(test)]

@@ -22,7 +22,8 @@
 //!   at its default value.
 //! - A massless body welded to its parent (e.g. arm26's `base`) is merged into the parent;
 //!   the frames and path points on it move with it. The report notes it.
-//! - `CoordinateActuator`s become reserve actuators. Muscles (optional) become straight lines
+//! - `CoordinateActuator`s become reserve actuators, `PointActuator`s and `TorqueActuator`s
+//!   the engine's point and torque reserves. Muscles (optional) become straight lines
 //!   through their path points with f_max = max_isometric_force: a ConditionalPathPoint is on
 //!   the path while its coordinate lies in its range, a MovingPathPoint's x, y, z locations are
 //!   its functions of its coordinates (its frame must not be rotated in its body).
@@ -143,6 +144,82 @@ pub fn engine_function(f: &OFn, scale: f64) -> Result<Function, String> {
                 "function type '{tag}' is not supported (Constant, LinearFunction, SimmSpline, NaturalCubicSpline, PolynomialFunction, MultiplierFunction)"
             ))
         }
+    })
+}
+
+/// A PointActuator or TorqueActuator of the model as the engine's, on the bodies that carry
+/// its bodies after merges: a point and a direction given in a merged body's frame are moved
+/// into the frame of the body it is merged into, as a torque axis given in body A's frame.
+/// `Err` says why it is left out.
+fn body_actuator(
+    a: &tree::BodyActuator,
+    options: &ConversionOptions,
+    bodies: &[tree::Body],
+    on_body: &dyn Fn(&str, &Transform) -> (String, Transform),
+) -> Result<myoforce::muscle::BodyActuatorSpec, String> {
+    use myoforce::muscle::BodyActuatorKindSpec as K;
+    if !options.coordinate_actuators {
+        return Err("actuators not requested".into());
+    }
+    if a.disabled {
+        return Err("disabled".into());
+    }
+    let known = |b: &str| b == "ground" || bodies.iter().any(|x| x.name == b);
+    let rotate = |x: &Transform, v: &[f64; 3]| -> [f64; 3] {
+        std::array::from_fn(|i| (0..3).map(|k| x.rotation[i][k] * v[k]).sum())
+    };
+    let kind = match &a.spec.kind {
+        K::Point {
+            body,
+            point,
+            point_is_global,
+            direction,
+            force_is_global,
+        } => {
+            if !known(body) {
+                return Err(format!("its body '{body}' is not a body of the model"));
+            }
+            let (nb, x) = on_body(body, &Transform::identity());
+            K::Point {
+                body: nb,
+                point: if *point_is_global { *point } else { x.apply(*point) },
+                point_is_global: *point_is_global,
+                direction: if *force_is_global {
+                    *direction
+                } else {
+                    rotate(&x, direction)
+                },
+                force_is_global: *force_is_global,
+            }
+        }
+        K::Torque {
+            body_a,
+            body_b,
+            axis,
+            torque_is_global,
+        } => {
+            for b in [body_a, body_b] {
+                if !known(b) {
+                    return Err(format!("its body '{b}' is not a body of the model"));
+                }
+            }
+            let (na, xa) = on_body(body_a, &Transform::identity());
+            let (nb, _) = on_body(body_b, &Transform::identity());
+            K::Torque {
+                body_a: na,
+                body_b: nb,
+                axis: if *torque_is_global {
+                    *axis
+                } else {
+                    rotate(&xa, axis)
+                },
+                torque_is_global: *torque_is_global,
+            }
+        }
+    };
+    Ok(myoforce::muscle::BodyActuatorSpec {
+        kind,
+        ..a.spec.clone()
     })
 }
 
@@ -649,6 +726,15 @@ pub fn convert(
             });
         }
     }
+    for a in &model.body_actuators {
+        let component = format!("{} '{}'", a.type_name, a.spec.name);
+        match body_actuator(a, options, &model.bodies, &on_body) {
+            Ok(spec) => {
+                b.body_actuator(spec);
+            }
+            Err(reason) => report.skip(component, reason),
+        }
+    }
     for m in &model.muscles {
         let component = format!("{} '{}'", m.type_name, m.name);
         if !options.muscles {
@@ -764,9 +850,8 @@ pub fn convert(
     for c in &model.others {
         if c.set == "ForceSet" {
             let reason = match c.type_name.as_str() {
-                "PointActuator" | "TorqueActuator" | "BodyActuator" | "PathActuator"
-                | "McKibbenActuator" => {
-                    "actuator type not converted (only CoordinateActuators become reserve actuators)"
+                "BodyActuator" | "PathActuator" | "McKibbenActuator" => {
+                    "actuator type not converted (CoordinateActuators, PointActuators and TorqueActuators become reserve actuators)"
                         .to_string()
                 }
                 _ => "force element not modelled: where OpenSim's inverse dynamics includes it (it is not a muscle and not excluded), its generalized forces are missing here".to_string(),

@@ -14,7 +14,7 @@
 //!    (Weld, Pin, Slider, Universal, Ball, Gimbal, Free, Planar, Custom with its
 //!    SpatialTransform), coordinates, functions (Constant, LinearFunction, SimmSpline,
 //!    NaturalCubicSpline, PolynomialFunction, MultiplierFunction, PiecewiseLinearFunction),
-//!    constraints, muscles with their path points, coordinate actuators and the names of
+//!    constraints, muscles with their path points, coordinate, point and torque actuators and the names of
 //!    everything else. Nothing is interpreted beyond resolving frames to bodies.
 //! 2. [`convert`]: the tree into the engine's [`myoforce::ModelBuilder`], every joint as the
 //!    engine's general joint (OpenSim's CustomJoint semantics: rotations about successively

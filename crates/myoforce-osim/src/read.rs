@@ -176,6 +176,7 @@ impl<'x, 'a> Reader<'x, 'a> {
             constraints: Vec::new(),
             muscles: Vec::new(),
             coordinate_actuators: Vec::new(),
+            body_actuators: Vec::new(),
             others: Vec::new(),
         };
         if let Some(g) = child(model, "Ground") {
@@ -796,6 +797,14 @@ impl<'x, 'a> Reader<'x, 'a> {
                 optimal_force: xml.opt_f64(f, "optimal_force")?.unwrap_or(1.0),
                 min_control: xml.opt_f64(f, "min_control")?.unwrap_or(f64::NEG_INFINITY),
                 max_control: xml.opt_f64(f, "max_control")?.unwrap_or(f64::INFINITY),
+            });
+            return Ok(());
+        }
+        if let Some(spec) = crate::actuators::body_actuator(xml, f)? {
+            out.body_actuators.push(BodyActuator {
+                disabled: crate::actuators::disabled(xml, f)?,
+                type_name,
+                spec,
             });
             return Ok(());
         }

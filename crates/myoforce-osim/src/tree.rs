@@ -348,6 +348,17 @@ pub struct CoordinateActuator {
     pub max_control: f64,
 }
 
+/// OpenSim `PointActuator` or `TorqueActuator` of the model's ForceSet, as the engine's spec
+/// (bodies by name, on the bodies as written: before any merge of massless bodies).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyActuator {
+    /// `PointActuator` or `TorqueActuator`
+    pub type_name: String,
+    pub spec: myoforce::muscle::BodyActuatorSpec,
+    /// `isDisabled` true or `appliesForce` false
+    pub disabled: bool,
+}
+
 /// `dependent = scale_factor * function(independent)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoordinateCoupler {
@@ -417,6 +428,7 @@ pub struct OsimModel {
     pub constraints: Vec<Constraint>,
     pub muscles: Vec<Muscle>,
     pub coordinate_actuators: Vec<CoordinateActuator>,
+    pub body_actuators: Vec<BodyActuator>,
     /// everything else, by type and name
     pub others: Vec<Component>,
 }

@@ -246,7 +246,7 @@ pub enum BodyActuatorKindSpec {
 }
 
 /// A point or torque actuator as the builder takes it; it becomes a reserve of the model.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BodyActuatorSpec {
     pub name: String,
     pub kind: BodyActuatorKindSpec,
