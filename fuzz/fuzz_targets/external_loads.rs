@@ -21,10 +21,17 @@ fuzz_target!(|data: &[u8]| {
         Ok(t) => t,
         Err(e) => return check_storage_error(&e, DATA),
     };
-    let bodies: Vec<String> = ["pelvis", "calcn_r", "calcn_l", "toes_r", "r_ulna_radius_hand", "rod1"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let bodies: Vec<String> = [
+        "pelvis",
+        "calcn_r",
+        "calcn_l",
+        "toes_r",
+        "r_ulna_radius_hand",
+        "rod1",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     let (specs, _report) = match external_load_specs(&file, &table, DATA, &bodies) {
         Ok(x) => x,
         Err(e) => return check_osim_error(&e, FILE, Some(DATA)),

@@ -11,7 +11,10 @@ fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
     match Storage::parse(&text, Path::new(FILE)) {
         Ok(s) => {
-            assert_eq!(s.times.len(), s.columns.first().map_or(s.times.len(), |c| c.len()));
+            assert_eq!(
+                s.times.len(),
+                s.columns.first().map_or(s.times.len(), |c| c.len())
+            );
             assert!(s.columns.iter().all(|c| c.len() == s.times.len()));
         }
         Err(e) => check_storage_error(&e, FILE),

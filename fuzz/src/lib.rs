@@ -14,9 +14,7 @@ pub const SEPARATOR: &[u8] = b"\n%%%% data file %%%%\n";
 
 /// The first file and the second (empty without a separator).
 pub fn split(data: &[u8]) -> (String, String) {
-    let at = data
-        .windows(SEPARATOR.len())
-        .position(|w| w == SEPARATOR);
+    let at = data.windows(SEPARATOR.len()).position(|w| w == SEPARATOR);
     match at {
         Some(i) => (
             String::from_utf8_lossy(&data[..i]).into_owned(),

@@ -361,7 +361,10 @@ fn body_actuator_spec(
     };
     let given = |keys: &[(&str, bool)]| -> Result<(), ModelFileError> {
         match keys.iter().find(|(_, present)| *present) {
-            Some((k, _)) => Err(bad(format!("`{k}` does not apply to a {} actuator", a.kind))),
+            Some((k, _)) => Err(bad(format!(
+                "`{k}` does not apply to a {} actuator",
+                a.kind
+            ))),
             None => Ok(()),
         }
     };

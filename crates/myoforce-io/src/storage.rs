@@ -293,7 +293,10 @@ mod tests {
         let e = Storage::parse(&text, Path::new("wide.sto"))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("wide.sto, line 3") && e.contains("'c7' appears twice"), "{e}");
+        assert!(
+            e.contains("wide.sto, line 3") && e.contains("'c7' appears twice"),
+            "{e}"
+        );
     }
 
     #[test]

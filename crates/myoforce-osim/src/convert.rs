@@ -182,7 +182,11 @@ fn body_actuator(
             let (nb, x) = on_body(body, &Transform::identity());
             K::Point {
                 body: nb,
-                point: if *point_is_global { *point } else { x.apply(*point) },
+                point: if *point_is_global {
+                    *point
+                } else {
+                    x.apply(*point)
+                },
                 point_is_global: *point_is_global,
                 direction: if *force_is_global {
                     *direction

@@ -191,7 +191,9 @@ fn syntax_error(e: &roxmltree::Error, text: &str) -> String {
     use roxmltree::Error as E;
     let lines = text.lines().count().max(1);
     match e {
-        E::NoRootNode => format!("{e}: the file ({lines} line(s)) holds no XML element; is it empty or not XML?"),
+        E::NoRootNode => {
+            format!("{e}: the file ({lines} line(s)) holds no XML element; is it empty or not XML?")
+        }
         E::UnclosedRootNode | E::UnexpectedEndOfStream => {
             format!("{e}: the file ends (line {lines}) inside an element; is it cut short?")
         }

@@ -45,11 +45,47 @@ fn head(text: &str, n: usize) -> String {
 
 /// Tokens of the formats: markup, numbers that are not finite or not numbers, separators.
 const TOKENS: &[&str] = &[
-    "<", ">", "</", "/>", "\"", "=", "<Body name=\"b\">", "</Body>", "<objects>", "</objects>",
-    "<MultiplierFunction><function>", "</function></MultiplierFunction>", "<PathPoint name=\"p\">",
-    "<socket_parent_frame>/bodyset/x</socket_parent_frame>", "NaN", "nan", "inf", "-Inf",
-    "1e309", "-1e-320", "0", "-", ".", "1 2", "\t", "\n", " ", "endheader", "time", "[", "]",
-    "{", "}", "[[body]]", "[[muscle]]", "= \"\"", "= 0", "#", "'", "\u{feff}", "\u{0}",
+    "<",
+    ">",
+    "</",
+    "/>",
+    "\"",
+    "=",
+    "<Body name=\"b\">",
+    "</Body>",
+    "<objects>",
+    "</objects>",
+    "<MultiplierFunction><function>",
+    "</function></MultiplierFunction>",
+    "<PathPoint name=\"p\">",
+    "<socket_parent_frame>/bodyset/x</socket_parent_frame>",
+    "NaN",
+    "nan",
+    "inf",
+    "-Inf",
+    "1e309",
+    "-1e-320",
+    "0",
+    "-",
+    ".",
+    "1 2",
+    "\t",
+    "\n",
+    " ",
+    "endheader",
+    "time",
+    "[",
+    "]",
+    "{",
+    "}",
+    "[[body]]",
+    "[[muscle]]",
+    "= \"\"",
+    "= 0",
+    "#",
+    "'",
+    "\u{feff}",
+    "\u{0}",
 ];
 
 #[derive(Debug, Clone)]
@@ -223,32 +259,35 @@ fn mutated_external_loads_never_panic() {
         .map(|s| s.to_string())
         .collect();
     runner()
-        .run(&(edits(), edits()), |((which, xml_edits), (_, data_edits))| {
-            let (rel, xml, data) = &pairs[which % pairs.len()];
-            let xml = mutate(xml, &xml_edits);
-            let data = mutate(data, &data_edits);
-            let name = format!("mutated/{rel}");
-            let data_name = "mutated/grf.mot";
-            let file = match parse_external_loads(&xml, Path::new(&name)) {
-                Ok(f) => f,
-                Err(e) => return names(&e.to_string(), &name),
-            };
-            let table = match Storage::parse(&data, Path::new(data_name)) {
-                Ok(t) => t,
-                Err(e) => return names(&e.to_string(), data_name),
-            };
-            match external_load_specs(&file, &table, data_name, &bodies) {
-                Err(e) => names(&e.to_string(), &name)?,
-                Ok((specs, _)) => {
-                    for s in &specs {
-                        if let Err(e) = resample_like_opensim(s, &table.times) {
-                            prop_assert!(e.contains(&s.name), "{e}");
+        .run(
+            &(edits(), edits()),
+            |((which, xml_edits), (_, data_edits))| {
+                let (rel, xml, data) = &pairs[which % pairs.len()];
+                let xml = mutate(xml, &xml_edits);
+                let data = mutate(data, &data_edits);
+                let name = format!("mutated/{rel}");
+                let data_name = "mutated/grf.mot";
+                let file = match parse_external_loads(&xml, Path::new(&name)) {
+                    Ok(f) => f,
+                    Err(e) => return names(&e.to_string(), &name),
+                };
+                let table = match Storage::parse(&data, Path::new(data_name)) {
+                    Ok(t) => t,
+                    Err(e) => return names(&e.to_string(), data_name),
+                };
+                match external_load_specs(&file, &table, data_name, &bodies) {
+                    Err(e) => names(&e.to_string(), &name)?,
+                    Ok((specs, _)) => {
+                        for s in &specs {
+                            if let Err(e) = resample_like_opensim(s, &table.times) {
+                                prop_assert!(e.contains(&s.name), "{e}");
+                            }
                         }
                     }
                 }
-            }
-            Ok(())
-        })
+                Ok(())
+            },
+        )
         .unwrap();
 }
 

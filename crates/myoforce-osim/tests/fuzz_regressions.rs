@@ -89,14 +89,25 @@ fn nested_multiplier_functions_are_bounded() {
     let e = parse_model(&text, Path::new("deep.osim"))
         .unwrap_err()
         .to_string();
-    has_all(&e, &["deep.osim", "line 3", "<MultiplierFunction>", "nested in more than 16"]);
+    has_all(
+        &e,
+        &[
+            "deep.osim",
+            "line 3",
+            "<MultiplierFunction>",
+            "nested in more than 16",
+        ],
+    );
     // one level, as OpenSim writes them, still reads
     let (text, _) = nested_multipliers(1);
     parse_model(&text, Path::new("one.osim")).unwrap();
     // and so do comments, CDATA and quoted '>' that the depth scan skips
     let text = format!(
         "<!-- <a><b><c> -->\n{}",
-        text.replace("<Model name=\"m\">", "<Model name=\"m>\"><![CDATA[<x><y>]]><?pi <z>?>")
+        text.replace(
+            "<Model name=\"m\">",
+            "<Model name=\"m>\"><![CDATA[<x><y>]]><?pi <z>?>"
+        )
     );
     parse_model(&text, Path::new("one.osim")).unwrap();
 }

@@ -23,10 +23,9 @@ fn a_models_point_and_torque_actuators_are_its_reserves() {
     let names: Vec<&str> = b.body_actuators.iter().map(|a| a.name.as_str()).collect();
     assert_eq!(names, ["FX", "FY", "MZ"]);
     assert!(
-        !report
-            .unconverted
-            .iter()
-            .any(|u| u.component.contains("PointActuator") || u.component.contains("TorqueActuator")),
+        !report.unconverted.iter().any(
+            |u| u.component.contains("PointActuator") || u.component.contains("TorqueActuator")
+        ),
         "{report}"
     );
     // the model's ForceSet, read as an actuator file
@@ -91,9 +90,8 @@ fn close(a: &[f64; 3], b: [f64; 3]) -> bool {
 fn actuators_on_a_merged_body_move_with_it() {
     let tree = parse_model(MERGED, Path::new("merged.osim")).unwrap();
     let (b, report) = convert(&tree, &ConversionOptions::default()).unwrap();
-    let by_name = |n: &str| -> &BodyActuatorSpec {
-        b.body_actuators.iter().find(|a| a.name == n).unwrap()
-    };
+    let by_name =
+        |n: &str| -> &BodyActuatorSpec { b.body_actuators.iter().find(|a| a.name == n).unwrap() };
     assert_eq!(b.body_actuators.len(), 3);
     match &by_name("push").kind {
         BodyActuatorKindSpec::Point {
