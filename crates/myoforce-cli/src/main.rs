@@ -558,12 +558,11 @@ fn trial_load_magnitude(
 fn convert(model: &str, out: &Path) -> Result<()> {
     let (input, _) = load_model_input(model)?;
     let b = &input.builder;
-    if !b.wrap_objects.is_empty() || !b.path_wraps.is_empty() || !b.body_actuators.is_empty() {
+    if !b.couplers.is_empty() {
+        let names: Vec<&str> = b.couplers.iter().map(|c| c.name.as_str()).collect();
         bail!(
-            "{model}: the TOML writer cannot yet write wrap objects ({}), muscle wraps ({}) or point/torque actuators ({}); converting would lose them",
-            b.wrap_objects.len(),
-            b.path_wraps.len(),
-            b.body_actuators.len()
+            "{model}: the model format cannot hold coordinate couplers yet ({}); run this model from its .osim file",
+            names.join(", ")
         );
     }
     let stem = out
@@ -584,12 +583,14 @@ fn convert(model: &str, out: &Path) -> Result<()> {
     myoforce_io::storage::write_atomic(out, text.as_bytes())
         .with_context(|| format!("writing {}", out.display()))?;
     println!(
-        "{}: {} bodies, {} joints, {} muscles, {} reserves, {} external loads written to {}",
+        "{}: {} bodies, {} joints, {} muscles, {} wrap objects, {} reserves, {} point/torque actuators, {} external loads written to {}",
         model,
         b.bodies.len(),
         b.joints.len(),
         b.muscles.len(),
+        b.wrap_objects.len(),
         b.reserves.len(),
+        b.body_actuators.len(),
         b.external_loads.len(),
         out.display()
     );

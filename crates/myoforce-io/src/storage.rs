@@ -283,6 +283,22 @@ mod tests {
         assert!(e.contains("line 5") && e.contains("finite"), "{e}");
     }
 
+    /// A header of a few hundred thousand columns (a 1 MB line) with a repeated label reads
+    /// in linear time; the repeated label cannot be looked up.
+    #[test]
+    fn a_repeated_column_among_many_is_kept_and_ambiguous() {
+        let n = 200_000;
+        let mut text = String::from("x\nendheader\ntime");
+        for i in 0..n {
+            text.push_str(&format!("\tc{i}"));
+        }
+        text.push_str("\tc7\n");
+        let s = Storage::parse(&text, Path::new("wide.sto")).unwrap();
+        assert_eq!(s.labels.len(), n + 1);
+        assert!(s.is_repeated("c7") && s.column("c7").is_none());
+        assert!(!s.is_repeated("c8") && s.column("c8").is_some());
+    }
+
     #[test]
     fn short_row_is_an_error() {
         let text = "x\nendheader\ntime\tq\tr\n0\t1\n";
