@@ -154,19 +154,28 @@ pub fn reduce(model: &Model, ws: &mut Workspace) -> Result<(), ReduceError> {
 /// Z^T into `ws.reduction_basis_t`: column r = J^{-1} e_row for the driver row of the r-th
 /// balanced coordinate, by forward substitution over its joint's subtree only.
 fn reduction_basis(ws: &mut Workspace) {
-    let tree = &ws.tree;
     for (r, &row) in ws.dropped_rows.iter().enumerate() {
-        let bodies = &ws.reduced_row_bodies[r];
-        let k = row / 6;
-        let mut col = ws.reduction_basis_t.column_mut(r);
-        col.fixed_rows_mut::<6>(6 * k)
-            .copy_from(&tree.child_block_inverse[k].column(row % 6));
-        for &j in &bodies[1..] {
-            let p = tree.parent[j].expect("a descendant has a parent body");
-            let b: Vector6<f64> = tree.parent_block[j] * col.fixed_rows::<6>(6 * p);
-            col.fixed_rows_mut::<6>(6 * j)
-                .copy_from(&(-(tree.child_block_inverse[j] * b)));
-        }
+        let col = ws.reduction_basis_t.column_mut(r);
+        unit_row_solve(&ws.tree, row, &ws.reduced_row_bodies[r], col);
+    }
+}
+
+/// J^{-1} e_row into `col` over `bodies` (the subtree of the row's joint, in topological
+/// order, the joint's child first): forward substitution over the tree; other rows untouched.
+fn unit_row_solve(
+    tree: &crate::kinematics::TreeJacobian,
+    row: usize,
+    bodies: &[usize],
+    mut col: nalgebra::DVectorViewMut<f64>,
+) {
+    let k = row / 6;
+    col.fixed_rows_mut::<6>(6 * k)
+        .copy_from(&tree.child_block_inverse[k].column(row % 6));
+    for &j in &bodies[1..] {
+        let p = tree.parent[j].expect("a descendant has a parent body");
+        let b: Vector6<f64> = tree.parent_block[j] * col.fixed_rows::<6>(6 * p);
+        col.fixed_rows_mut::<6>(6 * j)
+            .copy_from(&(-(tree.child_block_inverse[j] * b)));
     }
 }
 
@@ -178,20 +187,10 @@ fn couple_reduction_basis(model: &Model, ws: &mut Workspace) {
     if model.couplers.is_empty() {
         return;
     }
-    let tree = &ws.tree;
     for (c, k) in model.couplers.iter().enumerate() {
         let row = ws.driver_row[k.dependent];
-        let bodies = &ws.coupler_bodies[c];
-        let j0 = row / 6;
-        let mut col = ws.coupler_basis_t.column_mut(c);
-        col.fixed_rows_mut::<6>(6 * j0)
-            .copy_from(&tree.child_block_inverse[j0].column(row % 6));
-        for &j in &bodies[1..] {
-            let p = tree.parent[j].expect("a descendant has a parent body");
-            let b: Vector6<f64> = tree.parent_block[j] * col.fixed_rows::<6>(6 * p);
-            col.fixed_rows_mut::<6>(6 * j)
-                .copy_from(&(-(tree.child_block_inverse[j] * b)));
-        }
+        let col = ws.coupler_basis_t.column_mut(c);
+        unit_row_solve(&ws.tree, row, &ws.coupler_bodies[c], col);
     }
     // Z_i is zero outside its joint's subtree: clear what a previous frame added there
     for (c, r) in ws.coupler_reduced_row.iter().enumerate() {
