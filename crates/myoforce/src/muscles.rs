@@ -29,18 +29,22 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
         let wraps = model.muscle_wraps.get(m).map_or(&[][..], |w| &w[..]);
         if !wraps.is_empty() {
             // wrapped paths: tangent points are fixed points of the wrap object's body (the
-            // envelope theorem, crate::wrap); the surface arcs only add length
+            // envelope theorem, crate::wrap); the surface arcs only add length. The pass
+            // fills the workspace's buffers, taken out while the columns are added.
+            let mut scratch = std::mem::take(&mut ws.wrap);
             for strand in &muscle.strands {
-                let path = crate::wrap::wrapped_path(model, ws, wraps, strand);
+                let path = crate::wrap::wrapped_path_into(model, ws, wraps, strand, &mut scratch);
                 for w in path.windows(2) {
                     if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
                         length += w[1].arc;
                     } else {
-                        let ends = [(&w[0].point, w[0].in_ground), (&w[1].point, w[1].in_ground)];
+                        let (p, q) = (w[0].path_point(strand), w[1].path_point(strand));
+                        let ends = [(&*p, w[0].in_ground), (&*q, w[1].in_ground)];
                         length += segment_between(model, ws, m, ends);
                     }
                 }
             }
+            ws.wrap = scratch;
             ws.muscle_length[m] = length;
             continue;
         }

@@ -4,6 +4,7 @@
 use crate::joint::JointMotion;
 use crate::kinematics::TreeJacobian;
 use crate::model::Model;
+use crate::wrap::WrapScratch;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3};
 
 #[derive(Debug, Clone)]
@@ -60,6 +61,9 @@ pub struct Workspace {
     pub muscle_length: Vec<f64>,
     /// [C_Mus C_res] (6 nB x (nM + nR)), Eqn 2.16
     pub actuator_columns: DMatrix<f64>,
+    /// the wrapping pass's buffers (crate::wrap), sized for the model's longest strand and
+    /// most wraps of a muscle
+    pub wrap: WrapScratch,
 
     // --- reduction (2.3.6)
     /// rows of `jacobian` whose reactions the joints carry (columns of C_R, Eqn 2.13)
@@ -170,6 +174,7 @@ impl Workspace {
             body_reduced_rows,
             muscle_length: vec![0.0; model.muscles.len()],
             actuator_columns: DMatrix::zeros(n, na),
+            wrap: WrapScratch::for_model(model),
             reaction_qr: DMatrix::zeros(n, nk),
             reaction_tau: vec![0.0; nk],
             qt_actuators: DMatrix::zeros(n, na),

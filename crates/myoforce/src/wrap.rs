@@ -26,6 +26,7 @@ use crate::model::Model;
 use crate::muscle::PathPoint;
 use crate::workspace::Workspace;
 use nalgebra::{Matrix3, Vector3};
+use std::borrow::Cow;
 use std::f64::consts::PI;
 
 mod cylinder;
@@ -300,7 +301,7 @@ impl WrapObject {
     }
 }
 
-/// One point of a wrapped path.
+/// One point of a wrapped path, as [`wrapped_path`] returns it.
 #[derive(Debug, Clone)]
 pub struct WrappedPoint {
     /// the point on its body (a tangent point: fixed on the wrap object's body); the path's
@@ -322,14 +323,142 @@ pub struct WrappedPoint {
     pub in_ground: Vector3<f64>,
 }
 
+/// Where a point of a wrapped path is: a point of the strand, or a tangent point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NodePoint {
+    /// the strand's point of this index
+    Original(usize),
+    /// a tangent point fixed on the wrap object's body (`None`: ground)
+    Tangent {
+        body: Option<usize>,
+        /// m, in the body frame
+        location_in_body: Vector3<f64>,
+    },
+}
+
+/// One point of a wrapped path as [`wrapped_path_into`] leaves it in a [`WrapScratch`]: like
+/// [`WrappedPoint`], with the strand's points referred to by index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathNode {
+    pub point: NodePoint,
+    /// the muscle's wrap (index into its list) a tangent point belongs to
+    pub wrap: Option<usize>,
+    /// the second tangent point of its wrap
+    pub second: bool,
+    /// m, for the second tangent point of a wrap: the length over the surface from the first
+    pub arc: f64,
+    /// m, the point in ground as the straight segments take it ([`WrappedPoint::in_ground`])
+    pub in_ground: Vector3<f64>,
+}
+
+impl PathNode {
+    /// index of the original point in the strand, `None` for a tangent point
+    #[inline]
+    pub fn original(&self) -> Option<usize> {
+        match self.point {
+            NodePoint::Original(k) => Some(k),
+            NodePoint::Tangent { .. } => None,
+        }
+    }
+
+    /// The path point of `strand` (the strand the path was wrapped from), or the tangent
+    /// point as a fixed point of its body (made without allocating).
+    pub fn path_point<'a>(&self, strand: &'a [PathPoint]) -> Cow<'a, PathPoint> {
+        match self.point {
+            NodePoint::Original(k) => Cow::Borrowed(&strand[k]),
+            NodePoint::Tangent {
+                body,
+                location_in_body,
+            } => Cow::Owned(PathPoint::fixed(body, location_in_body)),
+        }
+    }
+}
+
+/// The buffers of the wrapping pass of one strand ([`wrapped_path_into`]), reused from strand
+/// to strand and frame to frame: sized once from the model ([`WrapScratch::for_model`]), the
+/// pass allocates nothing.
+#[derive(Debug, Clone, Default)]
+pub struct WrapScratch {
+    /// the wrapped path
+    path: Vec<PathNode>,
+    /// per wrap: the ground positions OpenSim's tangent points hold once first evaluated
+    /// (first and second point)
+    evaluated: Vec<[Option<Vector3<f64>>; 2]>,
+    /// the order the wraps apply in
+    order: Vec<usize>,
+    /// per wrap: 0 no wrap, 1 inside radius, 2 wrapped, 3 mandatory
+    result: Vec<u8>,
+}
+
+impl WrapScratch {
+    /// Buffers for strands of up to `max_points` points and muscles of up to `max_wraps`
+    /// wraps.
+    pub fn new(max_points: usize, max_wraps: usize) -> Self {
+        WrapScratch {
+            path: Vec::with_capacity(max_points + 2 * max_wraps),
+            evaluated: Vec::with_capacity(max_wraps),
+            order: Vec::with_capacity(max_wraps),
+            result: Vec::with_capacity(max_wraps),
+        }
+    }
+
+    /// Buffers for every strand of the model's muscles.
+    pub fn for_model(model: &Model) -> Self {
+        let max_points = model
+            .muscles
+            .iter()
+            .flat_map(|m| m.strands.iter().map(|s| s.len()))
+            .max()
+            .unwrap_or(0);
+        let max_wraps = model
+            .muscle_wraps
+            .iter()
+            .map(|w| w.len())
+            .max()
+            .unwrap_or(0);
+        WrapScratch::new(max_points, max_wraps)
+    }
+
+    /// The path the last [`wrapped_path_into`] left.
+    pub fn path(&self) -> &[PathNode] {
+        &self.path
+    }
+}
+
 /// m, a path point in ground at the frame's coordinates.
 fn in_ground(model: &Model, ws: &Workspace, p: &PathPoint) -> Vector3<f64> {
-    let x = p.location(&ws.q);
-    match p.body {
+    fixed_in_ground(model, ws, p.body, p.location(&ws.q))
+}
+
+/// m, a point of body `body` (`None`: ground), at `x` in its frame, in ground.
+#[inline]
+fn fixed_in_ground(
+    model: &Model,
+    ws: &Workspace,
+    body: Option<usize>,
+    x: Vector3<f64>,
+) -> Vector3<f64> {
+    match body {
         None => x,
         Some(i) => {
             ws.com_in_ground[i] + ws.rot_in_ground[i] * (x - model.bodies[i].mass_center_in_body)
         }
+    }
+}
+
+/// m, a point of a wrapped path of `strand` in ground at the frame's coordinates.
+fn node_in_ground(
+    model: &Model,
+    ws: &Workspace,
+    strand: &[PathPoint],
+    p: &PathNode,
+) -> Vector3<f64> {
+    match p.point {
+        NodePoint::Original(k) => in_ground(model, ws, &strand[k]),
+        NodePoint::Tangent {
+            body,
+            location_in_body,
+        } => fixed_in_ground(model, ws, body, location_in_body),
     }
 }
 
@@ -363,67 +492,110 @@ pub fn path_length(path: &[WrappedPoint]) -> f64 {
     l
 }
 
-/// The ground positions OpenSim's tangent points hold once first evaluated (per wrap: first
-/// and second point).
-struct Evaluated(Vec<[Option<Vector3<f64>>; 2]>);
+/// m, point `p` of the path in ground as a distance takes it: a tangent point where it was
+/// first evaluated (`evaluated`, per wrap: first and second point).
+fn evaluated_at(
+    evaluated: &mut [[Option<Vector3<f64>>; 2]],
+    model: &Model,
+    ws: &Workspace,
+    strand: &[PathPoint],
+    p: &PathNode,
+) -> Vector3<f64> {
+    match p.wrap {
+        None => node_in_ground(model, ws, strand, p),
+        Some(w) => *evaluated[w][p.second as usize]
+            .get_or_insert_with(|| node_in_ground(model, ws, strand, p)),
+    }
+}
 
-impl Evaluated {
-    /// m, point k of the path in ground as a distance takes it.
-    fn at(&mut self, model: &Model, ws: &Workspace, p: &WrappedPoint) -> Vector3<f64> {
-        match p.wrap {
-            None => in_ground(model, ws, &p.point),
-            Some(w) => {
-                *self.0[w][p.second as usize].get_or_insert_with(|| in_ground(model, ws, &p.point))
-            }
+/// m, the path's length as OpenSim's passes measure it.
+fn evaluated_length(
+    evaluated: &mut [[Option<Vector3<f64>>; 2]],
+    model: &Model,
+    ws: &Workspace,
+    strand: &[PathPoint],
+    path: &[PathNode],
+) -> f64 {
+    let mut l = 0.0;
+    for w in path.windows(2) {
+        if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
+            l += w[1].arc;
+        } else {
+            l += (evaluated_at(evaluated, model, ws, strand, &w[1])
+                - evaluated_at(evaluated, model, ws, strand, &w[0]))
+            .norm();
         }
     }
-
-    /// m, the path's length as OpenSim's passes measure it.
-    fn length(&mut self, model: &Model, ws: &Workspace, path: &[WrappedPoint]) -> f64 {
-        let mut l = 0.0;
-        for w in path.windows(2) {
-            if w[0].wrap.is_some() && w[0].wrap == w[1].wrap {
-                l += w[1].arc;
-            } else {
-                l += (self.at(model, ws, &w[1]) - self.at(model, ws, &w[0])).norm();
-            }
-        }
-        l
-    }
+    l
 }
 
 /// The path of one strand at the frame's positions: its active points with the tangent
 /// points of the wraps inserted (OpenSim's GeometryPath wrapping pass: with two or more wraps
 /// up to 8 passes, until the length changes by less than 0.5 mm; each wrap over the segment
-/// of its range it must wrap, or else over the one of least length change).
+/// of its range it must wrap, or else over the one of least length change). Allocates the
+/// returned path; the frame loop uses [`wrapped_path_into`].
 pub fn wrapped_path(
     model: &Model,
     ws: &Workspace,
     wraps: &[PathWrap],
     strand: &[PathPoint],
 ) -> Vec<WrappedPoint> {
-    let mut path: Vec<WrappedPoint> = strand
+    let mut scratch = WrapScratch::default();
+    wrapped_path_into(model, ws, wraps, strand, &mut scratch)
         .iter()
-        .enumerate()
-        .filter(|(_, p)| p.is_active(&ws.q))
-        .map(|(k, p)| WrappedPoint {
-            point: p.clone(),
-            original: Some(k),
-            wrap: None,
-            second: false,
-            arc: 0.0,
-            in_ground: in_ground(model, ws, p),
+        .map(|p| WrappedPoint {
+            point: p.path_point(strand).into_owned(),
+            original: p.original(),
+            wrap: p.wrap,
+            second: p.second,
+            arc: p.arc,
+            in_ground: p.in_ground,
         })
-        .collect();
+        .collect()
+}
+
+/// [`wrapped_path`] into the buffers of `scratch`, returning the path. Allocates nothing
+/// where `scratch` is sized for the strand and its wraps ([`WrapScratch::for_model`]).
+pub fn wrapped_path_into<'s>(
+    model: &Model,
+    ws: &Workspace,
+    wraps: &[PathWrap],
+    strand: &[PathPoint],
+    scratch: &'s mut WrapScratch,
+) -> &'s [PathNode] {
+    let n = wraps.len();
+    let WrapScratch {
+        path,
+        evaluated,
+        order,
+        result,
+    } = scratch;
+    path.clear();
+    path.reserve(strand.len() + 2 * n);
+    path.extend(
+        strand
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.is_active(&ws.q))
+            .map(|(k, p)| PathNode {
+                point: NodePoint::Original(k),
+                wrap: None,
+                second: false,
+                arc: 0.0,
+                in_ground: in_ground(model, ws, p),
+            }),
+    );
     if wraps.is_empty() || path.len() < 2 {
         return path;
     }
-    let n = wraps.len();
-    let mut evaluated = Evaluated(vec![[None, None]; n]);
-    let mut order: Vec<usize> = (0..n).collect();
+    evaluated.clear();
+    evaluated.resize(n, [None, None]);
+    order.clear();
+    order.extend(0..n);
+    result.clear();
+    result.resize(n, 0);
     let max_passes = if n < 2 { 1 } else { 8 };
     let mut last_length = f64::INFINITY;
-    let mut result = vec![0u8; n]; // 0 no wrap, 1 inside radius, 2 wrapped, 3 mandatory
     'passes: for pass in 0..max_passes {
         for i in 0..n {
             let wi = order[i];
@@ -444,8 +616,8 @@ pub fn wrapped_path(
             let Some(emp) = (s..=e).rev().find(|&k| strand[k].is_active(&ws.q)) else {
                 break 'passes;
             };
-            let start = path.iter().position(|x| x.original == Some(smp));
-            let end = path.iter().position(|x| x.original == Some(emp));
+            let start = path.iter().position(|x| x.original() == Some(smp));
+            let end = path.iter().position(|x| x.original() == Some(emp));
             let (Some(start), Some(end)) = (start, end) else {
                 break 'passes;
             };
@@ -466,8 +638,8 @@ pub fn wrapped_path(
                 if path[a].wrap.is_some() && path[a].wrap == path[b].wrap {
                     continue;
                 }
-                let wa = to_wrap_frame(&in_ground(model, ws, &path[a].point));
-                let wb = to_wrap_frame(&in_ground(model, ws, &path[b].point));
+                let wa = to_wrap_frame(&node_in_ground(model, ws, strand, &path[a]));
+                let wb = to_wrap_frame(&node_in_ground(model, ws, strand, &path[b]));
                 match obj.wrap_line(&wa, &wb, n == 1) {
                     WrapOutcome::Mandatory(w) => {
                         result[i] = 3;
@@ -477,8 +649,8 @@ pub fn wrapped_path(
                     WrapOutcome::Wrapped(w) => {
                         result[i] = 2;
                         let (ga, gb) = (
-                            evaluated.at(model, ws, &path[a]),
-                            evaluated.at(model, ws, &path[b]),
+                            evaluated_at(evaluated, model, ws, strand, &path[a]),
+                            evaluated_at(evaluated, model, ws, strand, &path[b]),
                         );
                         let wrapped =
                             (ga - to_ground(&w.t1)).norm() + w.arc + (gb - to_ground(&w.t2)).norm();
@@ -493,16 +665,17 @@ pub fn wrapped_path(
                 }
             }
             if let Some((a, w)) = best {
-                let fixed = |x: &Vector3<f64>| PathPoint::fixed(obj.body, obj.to_body(x));
                 for (k, (t, second, arc)) in [(w.t1, false, 0.0), (w.t2, true, w.arc)]
                     .into_iter()
                     .enumerate()
                 {
                     path.insert(
                         a + 1 + k,
-                        WrappedPoint {
-                            point: fixed(&t),
-                            original: None,
+                        PathNode {
+                            point: NodePoint::Tangent {
+                                body: obj.body,
+                                location_in_body: obj.to_body(&t),
+                            },
                             wrap: Some(wi),
                             second,
                             arc,
@@ -512,7 +685,7 @@ pub fn wrapped_path(
                 }
             }
         }
-        let length = evaluated.length(model, ws, &path);
+        let length = evaluated_length(evaluated, model, ws, strand, path);
         if (length - last_length).abs() < 0.0005 {
             break;
         }
@@ -523,7 +696,7 @@ pub fn wrapped_path(
         }
     }
     for p in path.iter_mut() {
-        p.in_ground = evaluated.at(model, ws, p);
+        p.in_ground = evaluated_at(evaluated, model, ws, strand, p);
     }
     path
 }

@@ -239,8 +239,9 @@ fn tangent_point(pe: f64, r: &mut V3, p: &V3, a: &V3, vs: &V3, vs4: f64) {
     }
 }
 
-/// The surface path from r1 to r2 in the plane (vs, vs4): its points and the polyline's
-/// length (scaled coordinates; `factor` the scale).
+/// The surface path from r1 to r2 in the plane (vs, vs4): the polyline's length and, where it
+/// has points between r1 and r2, the first and the last of them (scaled coordinates; `factor`
+/// the scale). The points are generated one by one: nothing is allocated.
 fn surface_path(
     r1: &V3,
     r2: &V3,
@@ -249,10 +250,10 @@ fn surface_path(
     vs4: f64,
     far_side: bool,
     factor: f64,
-) -> (Vec<V3>, f64) {
+) -> (f64, Option<(V3, V3)>) {
     let chord = (r1 - r2).norm() / factor;
     if chord < SEGMENT {
-        return (vec![*r1, *r2], chord * factor);
+        return (chord * factor, None);
     }
     let n = ((chord / SEGMENT) as usize).min(499);
     let mut imax = 0;
@@ -274,20 +275,25 @@ fn surface_path(
     };
     let vsz = unit_or_zero(ar1.cross(&ar2));
     let vsy = vsz.cross(&ar1);
-    let mut pts = Vec::with_capacity(n + 1);
-    pts.push(*r1);
     let f2 = a0.component_div(a);
-    for i in 0..n - 1 {
-        let phi = (i + 1) as f64 * dphi;
+    // the polyline r1, the n - 1 points at angles dphi, 2 dphi, ..., r2; its length summed
+    // segment by segment in that order
+    let mut length = 0.0;
+    let mut previous = *r1;
+    let mut first = None;
+    for i in 1..n {
+        let phi = i as f64 * dphi;
         let ray = phi.cos() * ar1 + phi.sin() * vsy;
         let f1 = ray.component_div(a);
         let (aa, bb, cc) = (f1.dot(&f1), 2.0 * f1.dot(&f2), f2.dot(&f2) - 1.0);
         let mu = (-bb + (bb * bb - 4.0 * aa * cc).sqrt()) / (2.0 * aa);
-        pts.push(a0 + mu * ray);
+        let point = a0 + mu * ray;
+        length += (point - previous).norm();
+        first.get_or_insert(point);
+        previous = point;
     }
-    pts.push(*r2);
-    let length = pts.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
-    (pts, length)
+    length += (r2 - previous).norm();
+    (length, first.map(|first| (first, previous)))
 }
 
 /// Wraps the segment p -> q (wrap frame) over the ellipsoid (OpenSim's WrapEllipsoid, hybrid
@@ -405,16 +411,15 @@ pub fn wrap_ellipsoid(radii: &V3, quad: &Quadrant, p: &V3, q: &V3) -> WrapOutcom
     let vs4 = -vs.dot(&c1);
     tangent_point(p1e, &mut r1, &p1, &a, &vs, vs4);
     tangent_point(p2e, &mut r2, &p2, &a, &vs, vs4);
-    let (mut pts, mut length) = surface_path(&r1, &r2, &a, &vs, vs4, false, factor);
-    if quad.sign != 0 && pts.len() > 2 {
-        let (w1, w2) = (pts[1], pts[pts.len() - 2]);
+    let (mut length, inner) = surface_path(&r1, &r2, &a, &vs, vs4, false, factor);
+    if let (true, Some((w1, w2))) = (quad.sign != 0, inner) {
+        // the path's second and last but one points
         let back1 = unit_or_zero(p1 - r1).dot(&unit_or_zero(w1 - r1)) > 0.0;
         let back2 = unit_or_zero(p2 - r2).dot(&unit_or_zero(w2 - r2)) > 0.0;
         if back1 || back2 {
-            (pts, length) = surface_path(&r1, &r2, &a, &vs, vs4, true, factor);
+            length = surface_path(&r1, &r2, &a, &vs, vs4, true, factor).0;
         }
     }
-    let _ = pts;
     WrapOutcome::Mandatory(Wrapping {
         t1: r1 / factor,
         t2: r2 / factor,
