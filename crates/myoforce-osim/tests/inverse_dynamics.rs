@@ -165,6 +165,26 @@ fn run(setup: &Path, spline_loads: bool) -> Ours {
     }
 }
 
+/// The coordinate of a generalized-force column label (`<coordinate>_moment` / `_force`).
+fn coordinate_of(label: &str) -> Option<&str> {
+    label
+        .strip_suffix("_moment")
+        .or_else(|| label.strip_suffix("_force"))
+}
+
+/// The columns of an inverse-dynamics table by coordinate, in the form [`compare`] takes.
+fn by_coordinate(table: &Storage) -> Vec<(String, Vec<f64>)> {
+    table
+        .labels
+        .iter()
+        .zip(&table.columns)
+        .map(|(l, c)| {
+            let n = coordinate_of(l).unwrap_or_else(|| panic!("'{l}' is not a generalized force"));
+            (n.to_string(), c.clone())
+        })
+        .collect()
+}
+
 /// Per reference column: coordinate, largest |a - b| over the reference times, the reference's
 /// peak |value|, and the time of the largest error.
 fn compare(
@@ -174,10 +194,7 @@ fn compare(
 ) -> Vec<(String, f64, f64, f64)> {
     let mut out = Vec::new();
     for (label, values) in reference.labels.iter().zip(&reference.columns) {
-        let name = label
-            .strip_suffix("_moment")
-            .or_else(|| label.strip_suffix("_force"))
-            .unwrap_or(label);
+        let name = coordinate_of(label).unwrap_or(label);
         let ours = &columns
             .iter()
             .find(|(n, _)| n == name)
@@ -255,21 +272,7 @@ fn gait2392_matches_opensim() {
     )
     .unwrap();
     // How far OpenSim 4.6 itself is from the stored (older) result.
-    let own = compare(
-        &stored,
-        &opensim46.times,
-        &opensim46
-            .labels
-            .iter()
-            .map(|l| {
-                let n = l
-                    .strip_suffix("_moment")
-                    .or_else(|| l.strip_suffix("_force"))
-                    .unwrap();
-                (n.to_string(), opensim46.column(l).unwrap().to_vec())
-            })
-            .collect::<Vec<_>>(),
-    );
+    let own = compare(&stored, &opensim46.times, &by_coordinate(&opensim46));
     print_table(
         "OpenSim 4.6 against the stored InverseDynamicsOutput.sto:",
         &own,
@@ -372,21 +375,7 @@ fn opensim_core_subject01_setups_match_opensim() {
             &ours.times,
             &name,
         );
-        let own = compare(
-            &stored,
-            &opensim46.times,
-            &opensim46
-                .labels
-                .iter()
-                .map(|l| {
-                    let n = l
-                        .strip_suffix("_moment")
-                        .or_else(|| l.strip_suffix("_force"))
-                        .unwrap_or(l);
-                    (n.to_string(), opensim46.column(l).unwrap().to_vec())
-                })
-                .collect::<Vec<_>>(),
-        );
+        let own = compare(&stored, &opensim46.times, &by_coordinate(&opensim46));
         print_table(&format!("OpenSim 4.6 against {name}:"), &own);
         let rows = compare(&stored, &ours.times, &ours.columns);
         print_table(&format!("against {name}:"), &rows);
@@ -403,25 +392,15 @@ fn opensim_core_subject01_setups_match_opensim() {
 /// f' tau_patella (tests of myoforce::coupler).
 #[test]
 fn rajagopal2016_coupled_legs_match_opensim() {
-    let Some(root) = common::data_root() else {
+    let Some((root, motion_path)) = common::data_and_reference("rajagopal2016_legs_motion.mot")
+    else {
         return;
     };
-    let refs = std::env::var_os("MYOFORCE_OPENSIM_REFERENCES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/opensim-references")
-        });
-    let (motion_path, reference_path) = (
-        refs.join("rajagopal2016_legs_motion.mot"),
-        refs.join("rajagopal2016_legs_ID_opensim4.6.sto"),
-    );
-    if !motion_path.exists() || !reference_path.exists() {
-        println!(
-            "SKIPPED: needs OpenSim 4.6's {} (run `python3 tools/opensim_references.py`)",
-            reference_path.display()
-        );
+    let Some((_, reference_path)) =
+        common::data_and_reference("rajagopal2016_legs_ID_opensim4.6.sto")
+    else {
         return;
-    }
+    };
     let options = ConversionOptions {
         muscles: false,
         ..Default::default()
