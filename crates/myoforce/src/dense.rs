@@ -1,4 +1,5 @@
-//! In-place dense LU factorization with partial pivoting, reused frame after frame.
+//! In-place dense linear algebra reused frame after frame: LU factorization with partial
+//! pivoting, and the symmetric eigenvalues behind the condition number of C_red N.
 //!
 //! One factorization of the constraint Jacobian [Phi_r Phi_pi'] (dissertation Eqn 2.5) serves
 //! the velocity and acceleration solves (Eqn 2.4, 2.6) and, transposed, the reaction solve of
@@ -152,6 +153,160 @@ pub fn norm1(a: &DMatrix<f64>) -> f64 {
     a.column_iter()
         .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0, f64::max)
+}
+
+/// a . b with four partial sums (so that it vectorizes).
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    let mut acc = [0.0f64; 4];
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}
+
+/// The Gram matrix A A^T (m x m, both triangles, column-major) of the column-major `a`
+/// (m rows): A's rows are first copied into `rows`, so that every entry is one contiguous
+/// dot product.
+pub fn gram_of_rows(a: &[f64], m: usize, rows: &mut Vec<f64>, g: &mut [f64]) {
+    let n = a.len() / m.max(1);
+    rows.resize(m * n, 0.0);
+    for (i, col) in a.chunks_exact(m).enumerate() {
+        for (j, v) in col.iter().enumerate() {
+            rows[j * n + i] = *v;
+        }
+    }
+    for j in 0..m {
+        let rj = &rows[j * n..(j + 1) * n];
+        for k in j..m {
+            let v = dot(rj, &rows[k * n..(k + 1) * n]);
+            g[j * m + k] = v;
+            g[k * m + j] = v;
+        }
+    }
+}
+
+/// sqrt(a^2 + b^2) without libm's hypot where the squares neither overflow nor underflow
+/// (the QL sweeps call it once per rotation).
+#[inline]
+fn pythag(a: f64, b: f64) -> f64 {
+    let s = a * a + b * b;
+    if s.is_finite() && s > 1e-290 {
+        s.sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
+
+/// Eigenvalues of the symmetric `m` x `m` matrix `g` (column-major, both triangles,
+/// overwritten) into `d`, with `e` as scratch: Householder reduction to tridiagonal form,
+/// then the implicit QL method with Wilkinson shifts. False if QL does not converge.
+pub fn symmetric_eigenvalues(g: &mut [f64], m: usize, d: &mut [f64], e: &mut [f64]) -> bool {
+    // reduction: for column k, a reflection of rows/columns k+1.. zeroes g[k+2.., k]; the
+    // trailing block S stays symmetric and whole, so its rows are its columns
+    for k in 0..m.saturating_sub(2) {
+        let norm = dot(
+            &g[k * m + k + 1..(k + 1) * m],
+            &g[k * m + k + 1..(k + 1) * m],
+        )
+        .sqrt();
+        let x0 = g[k * m + k + 1];
+        let alpha = if x0 >= 0.0 { -norm } else { norm };
+        d[k] = g[k * m + k];
+        e[k] = alpha;
+        if norm == 0.0 {
+            e[k] = 0.0;
+            continue;
+        }
+        // v = x - alpha e1 (stored in column k, rows k+1..), H = I - 2 v v^T / v^T v
+        g[k * m + k + 1] = x0 - alpha;
+        let (head, tail) = g.split_at_mut((k + 1) * m);
+        let v = &head[k * m + k + 1..(k + 1) * m];
+        let beta = 2.0 / dot(v, v);
+        // p = beta S v into d's tail (scratch), one contiguous dot per row of S
+        for i in k + 1..m {
+            let row = &tail[(i - k - 1) * m + k + 1..(i - k) * m];
+            d[i] = beta * dot(row, v);
+        }
+        let kk = 0.5 * beta * dot(&d[k + 1..m], v);
+        // q = p - kk v;  S <- S - v q^T - q v^T
+        for i in k + 1..m {
+            d[i] -= kk * v[i - k - 1];
+        }
+        for j in k + 1..m {
+            let (vj, qj) = (v[j - k - 1], d[j]);
+            let col = &mut tail[(j - k - 1) * m + k + 1..(j - k) * m];
+            for ((s, vi), qi) in col.iter_mut().zip(v).zip(&d[k + 1..m]) {
+                *s -= vi * qj + qi * vj;
+            }
+        }
+    }
+    if m >= 2 {
+        d[m - 2] = g[(m - 2) * m + m - 2];
+        e[m - 2] = g[(m - 2) * m + m - 1];
+    }
+    d[m - 1] = g[(m - 1) * m + m - 1];
+    e[m - 1] = 0.0;
+    // implicit QL: e[i] couples d[i] and d[i + 1]
+    for l in 0..m {
+        let mut iterations = 0;
+        loop {
+            let mut mm = l;
+            while mm + 1 < m {
+                let dd = d[mm].abs() + d[mm + 1].abs();
+                if e[mm].abs() <= f64::EPSILON * dd {
+                    break;
+                }
+                mm += 1;
+            }
+            if mm == l {
+                break;
+            }
+            iterations += 1;
+            if iterations > 60 {
+                return false;
+            }
+            let mut g0 = (d[l + 1] - d[l]) / (2.0 * e[l]);
+            let mut r = pythag(g0, 1.0);
+            g0 = d[mm] - d[l] + e[l] / (g0 + r.copysign(g0));
+            let (mut s, mut c, mut p) = (1.0, 1.0, 0.0);
+            let mut deflated = false;
+            for i in (l..mm).rev() {
+                let f = s * e[i];
+                let b = c * e[i];
+                r = pythag(f, g0);
+                e[i + 1] = r;
+                if r == 0.0 {
+                    d[i + 1] -= p;
+                    e[mm] = 0.0;
+                    deflated = true;
+                    break;
+                }
+                s = f / r;
+                c = g0 / r;
+                let gg = d[i + 1] - p;
+                r = (d[i] - gg) * s + 2.0 * c * b;
+                p = s * r;
+                d[i + 1] = gg + p;
+                g0 = c * r - b;
+            }
+            if deflated {
+                continue;
+            }
+            d[l] -= p;
+            e[l] = g0;
+            e[mm] = 0.0;
+        }
+    }
+    true
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 //! reason and, when infeasible, with the coordinates the actuators cannot balance; the other
 //! frames still finish.
 
+use crate::dense;
 use crate::drivers::Drivers;
 use crate::equilibrium;
 use crate::kinematics;
@@ -301,6 +302,8 @@ struct FrameBuffers {
     reduced: nalgebra::DVector<f64>,
     /// the Gram matrix C_red N (C_red N)^T and the eigenvalue scratch of [`condition`]
     gram: Vec<f64>,
+    /// C_red N's rows, contiguous, for the Gram matrix
+    rows: Vec<f64>,
     diag: Vec<f64>,
     off: Vec<f64>,
 }
@@ -312,6 +315,7 @@ impl FrameBuffers {
             forces: nalgebra::DVector::zeros(na),
             reduced: ws.lambda.clone(),
             gram: vec![0.0; n_dof * n_dof],
+            rows: vec![0.0; n_dof * na],
             diag: vec![0.0; n_dof],
             off: vec![0.0; n_dof],
         }
@@ -409,37 +413,21 @@ fn unit(model: &Model, c: usize) -> &'static str {
 
 /// Condition number of C_red N, the ratio of its extreme singular values, as the square
 /// root of that of the extreme eigenvalues of its n_DOF x n_DOF Gram matrix (C_red N)
-/// (C_red N)^T (Householder tridiagonalization, then implicit QL). The Gram matrix's
-/// rounding (n_DOF times the machine epsilon of its largest eigenvalue) hides singular
-/// values below about 1e-7 of the largest: a matrix that ill-conditioned (or singular)
-/// reads as infinite.
+/// (C_red N)^T ([`dense::symmetric_eigenvalues`]). The Gram matrix's rounding (n_DOF times
+/// the machine epsilon of its largest eigenvalue) hides singular values below about 1e-7 of
+/// the largest: a matrix that ill-conditioned (or singular) reads as infinite.
 fn condition(problem: &Problem, buffers: &mut FrameBuffers) -> f64 {
     let m = problem.n_dof();
     if m == 0 {
         return 1.0;
     }
     let g = &mut buffers.gram;
-    g.clear();
     g.resize(m * m, 0.0);
-    let a = problem.a.as_slice();
-    for col in a.chunks_exact(m) {
-        for j in 0..m {
-            let cj = col[j];
-            for (gk, ck) in g[j * m + j..(j + 1) * m].iter_mut().zip(&col[j..]) {
-                *gk += cj * ck;
-            }
-        }
-    }
-    // the lower triangle holds the Gram matrix; mirror it
-    for j in 0..m {
-        for k in j + 1..m {
-            g[k * m + j] = g[j * m + k];
-        }
-    }
+    dense::gram_of_rows(problem.a.as_slice(), m, &mut buffers.rows, g);
     let (d, e) = (&mut buffers.diag, &mut buffers.off);
     d.resize(m, 0.0);
     e.resize(m, 0.0);
-    if !symmetric_eigenvalues(g, m, d, e) {
+    if !dense::symmetric_eigenvalues(g, m, d, e) {
         return f64::NAN;
     }
     let max = d.iter().fold(0.0f64, |s, v| s.max(*v));
@@ -449,108 +437,6 @@ fn condition(problem: &Problem, buffers: &mut FrameBuffers) -> f64 {
     } else {
         f64::INFINITY
     }
-}
-
-/// Eigenvalues of the symmetric `m` x `m` matrix `g` (column-major, overwritten) into `d`,
-/// with `e` as scratch: Householder reduction to tridiagonal form, then the implicit QL
-/// method with Wilkinson shifts. False if QL does not converge.
-fn symmetric_eigenvalues(g: &mut [f64], m: usize, d: &mut [f64], e: &mut [f64]) -> bool {
-    // reduction: for column k, a reflection of rows/columns k+1.. zeroes g[k+2.., k]
-    for k in 0..m.saturating_sub(2) {
-        let norm = (k + 1..m)
-            .map(|i| g[k * m + i] * g[k * m + i])
-            .sum::<f64>()
-            .sqrt();
-        let x0 = g[k * m + k + 1];
-        let alpha = if x0 >= 0.0 { -norm } else { norm };
-        d[k] = g[k * m + k];
-        e[k] = alpha;
-        if norm == 0.0 {
-            e[k] = 0.0;
-            continue;
-        }
-        // v = x - alpha e1 (stored in column k, rows k+1..), H = I - 2 v v^T / v^T v
-        g[k * m + k + 1] = x0 - alpha;
-        let vv: f64 = (k + 1..m).map(|i| g[k * m + i] * g[k * m + i]).sum();
-        let beta = 2.0 / vv;
-        // p = beta S v (into e's tail is not free: use d's tail as scratch)
-        for i in k + 1..m {
-            let mut s = 0.0;
-            for j in k + 1..m {
-                s += g[j * m + i] * g[k * m + j];
-            }
-            d[i] = beta * s;
-        }
-        let kk: f64 = 0.5 * beta * (k + 1..m).map(|i| g[k * m + i] * d[i]).sum::<f64>();
-        // q = p - kk v;  S <- S - v q^T - q v^T
-        for i in k + 1..m {
-            d[i] -= kk * g[k * m + i];
-        }
-        for j in k + 1..m {
-            let (vj, qj) = (g[k * m + j], d[j]);
-            for i in k + 1..m {
-                g[j * m + i] -= g[k * m + i] * qj + d[i] * vj;
-            }
-        }
-    }
-    if m >= 2 {
-        d[m - 2] = g[(m - 2) * m + m - 2];
-        e[m - 2] = g[(m - 2) * m + m - 1];
-    }
-    d[m - 1] = g[(m - 1) * m + m - 1];
-    e[m - 1] = 0.0;
-    // implicit QL: e[i] couples d[i] and d[i + 1]
-    for l in 0..m {
-        let mut iterations = 0;
-        loop {
-            let mut mm = l;
-            while mm + 1 < m {
-                let dd = d[mm].abs() + d[mm + 1].abs();
-                if e[mm].abs() <= f64::EPSILON * dd {
-                    break;
-                }
-                mm += 1;
-            }
-            if mm == l {
-                break;
-            }
-            iterations += 1;
-            if iterations > 60 {
-                return false;
-            }
-            let mut g0 = (d[l + 1] - d[l]) / (2.0 * e[l]);
-            let mut r = g0.hypot(1.0);
-            g0 = d[mm] - d[l] + e[l] / (g0 + r.copysign(g0));
-            let (mut s, mut c, mut p) = (1.0, 1.0, 0.0);
-            let mut deflated = false;
-            for i in (l..mm).rev() {
-                let f = s * e[i];
-                let b = c * e[i];
-                r = f.hypot(g0);
-                e[i + 1] = r;
-                if r == 0.0 {
-                    d[i + 1] -= p;
-                    e[mm] = 0.0;
-                    deflated = true;
-                    break;
-                }
-                s = f / r;
-                c = g0 / r;
-                let gg = d[i + 1] - p;
-                r = (d[i] - gg) * s + 2.0 * c * b;
-                p = s * r;
-                d[i + 1] = gg + p;
-                g0 = c * r - b;
-            }
-            if deflated {
-                continue;
-            }
-            d[l] -= p;
-            e[l] = g0;
-            e[mm] = 0.0;
-        }
-    }
-    true
 }
 
 /// The accuracy check (Eqn 2.39-2.40): solve the square system [Phi_r Phi_pi']^T lambda =
@@ -643,7 +529,7 @@ mod tests {
             want.sort_by(f64::total_cmp);
             let mut work = g.as_slice().to_vec();
             let (mut d, mut e) = (vec![0.0; m], vec![0.0; m]);
-            assert!(symmetric_eigenvalues(&mut work, m, &mut d, &mut e));
+            assert!(dense::symmetric_eigenvalues(&mut work, m, &mut d, &mut e));
             d.sort_by(f64::total_cmp);
             let top = want[m - 1];
             for (a, b) in d.iter().zip(&want) {
@@ -656,6 +542,7 @@ mod tests {
                 forces: nalgebra::DVector::zeros(n),
                 reduced: nalgebra::DVector::zeros(1),
                 gram: Vec::new(),
+                rows: Vec::new(),
                 diag: Vec::new(),
                 off: Vec::new(),
             };
@@ -676,6 +563,7 @@ mod tests {
             forces: nalgebra::DVector::zeros(5),
             reduced: nalgebra::DVector::zeros(1),
             gram: Vec::new(),
+            rows: Vec::new(),
             diag: Vec::new(),
             off: Vec::new(),
         };
