@@ -174,51 +174,28 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The Gram matrix A A^T (m x m, both triangles, column-major) of the column-major `a`
-/// (m rows): A's rows are first copied into `rows`, so that every entry is one contiguous
-/// dot product.
-pub fn gram_of_rows(a: &[f64], m: usize, rows: &mut Vec<f64>, g: &mut [f64]) {
-    let n = a.len() / m.max(1);
-    rows.resize(m * n, 0.0);
-    for (i, col) in a.chunks_exact(m).enumerate() {
-        for (j, v) in col.iter().enumerate() {
-            rows[j * n + i] = *v;
-        }
+/// (m rows) by a matrix product with A^T kept in `at`.
+pub fn gram(a: &DMatrix<f64>, at: &mut DMatrix<f64>, g: &mut DMatrix<f64>) {
+    let (m, n) = a.shape();
+    if at.shape() != (n, m) {
+        *at = DMatrix::zeros(n, m);
     }
-    for j in 0..m {
-        let rj = &rows[j * n..(j + 1) * n];
-        for k in j..m {
-            let v = dot(rj, &rows[k * n..(k + 1) * n]);
-            g[j * m + k] = v;
-            g[k * m + j] = v;
-        }
+    if g.shape() != (m, m) {
+        *g = DMatrix::zeros(m, m);
     }
+    a.transpose_to(at);
+    g.gemm(1.0, a, at, 0.0);
 }
 
-/// sqrt(a^2 + b^2) without libm's hypot where the squares neither overflow nor underflow
-/// (the QL sweeps call it once per rotation).
-#[inline]
-fn pythag(a: f64, b: f64) -> f64 {
-    let s = a * a + b * b;
-    if s.is_finite() && s > 1e-290 {
-        s.sqrt()
-    } else {
-        a.hypot(b)
-    }
-}
-
-/// Eigenvalues of the symmetric `m` x `m` matrix `g` (column-major, both triangles,
-/// overwritten) into `d`, with `e` as scratch: Householder reduction to tridiagonal form,
-/// then the implicit QL method with Wilkinson shifts. False if QL does not converge.
-pub fn symmetric_eigenvalues(g: &mut [f64], m: usize, d: &mut [f64], e: &mut [f64]) -> bool {
-    // reduction: for column k, a reflection of rows/columns k+1.. zeroes g[k+2.., k]; the
-    // trailing block S stays symmetric and whole, so its rows are its columns
+/// Householder reduction of the symmetric `m` x `m` matrix `g` (column-major, both
+/// triangles, overwritten) to tridiagonal form: its diagonal into `d`, its subdiagonal into
+/// `e[..m - 1]` (`e[m - 1]` = 0). The trailing block stays symmetric and whole, so its rows
+/// are its columns and every product is a contiguous dot product.
+pub fn tridiagonalize(g: &mut [f64], m: usize, d: &mut [f64], e: &mut [f64]) {
     for k in 0..m.saturating_sub(2) {
-        let norm = dot(
-            &g[k * m + k + 1..(k + 1) * m],
-            &g[k * m + k + 1..(k + 1) * m],
-        )
-        .sqrt();
-        let x0 = g[k * m + k + 1];
+        let x = &g[k * m + k + 1..(k + 1) * m];
+        let norm = dot(x, x).sqrt();
+        let x0 = x[0];
         let alpha = if x0 >= 0.0 { -norm } else { norm };
         d[k] = g[k * m + k];
         e[k] = alpha;
@@ -231,7 +208,7 @@ pub fn symmetric_eigenvalues(g: &mut [f64], m: usize, d: &mut [f64], e: &mut [f6
         let (head, tail) = g.split_at_mut((k + 1) * m);
         let v = &head[k * m + k + 1..(k + 1) * m];
         let beta = 2.0 / dot(v, v);
-        // p = beta S v into d's tail (scratch), one contiguous dot per row of S
+        // p = beta S v into d's tail (scratch)
         for i in k + 1..m {
             let row = &tail[(i - k - 1) * m + k + 1..(i - k) * m];
             d[i] = beta * dot(row, v);
@@ -253,60 +230,88 @@ pub fn symmetric_eigenvalues(g: &mut [f64], m: usize, d: &mut [f64], e: &mut [f6
         d[m - 2] = g[(m - 2) * m + m - 2];
         e[m - 2] = g[(m - 2) * m + m - 1];
     }
-    d[m - 1] = g[(m - 1) * m + m - 1];
-    e[m - 1] = 0.0;
-    // implicit QL: e[i] couples d[i] and d[i + 1]
-    for l in 0..m {
-        let mut iterations = 0;
-        loop {
-            let mut mm = l;
-            while mm + 1 < m {
-                let dd = d[mm].abs() + d[mm + 1].abs();
-                if e[mm].abs() <= f64::EPSILON * dd {
-                    break;
-                }
-                mm += 1;
-            }
-            if mm == l {
-                break;
-            }
-            iterations += 1;
-            if iterations > 60 {
-                return false;
-            }
-            let mut g0 = (d[l + 1] - d[l]) / (2.0 * e[l]);
-            let mut r = pythag(g0, 1.0);
-            g0 = d[mm] - d[l] + e[l] / (g0 + r.copysign(g0));
-            let (mut s, mut c, mut p) = (1.0, 1.0, 0.0);
-            let mut deflated = false;
-            for i in (l..mm).rev() {
-                let f = s * e[i];
-                let b = c * e[i];
-                r = pythag(f, g0);
-                e[i + 1] = r;
-                if r == 0.0 {
-                    d[i + 1] -= p;
-                    e[mm] = 0.0;
-                    deflated = true;
-                    break;
-                }
-                s = f / r;
-                c = g0 / r;
-                let gg = d[i + 1] - p;
-                r = (d[i] - gg) * s + 2.0 * c * b;
-                p = s * r;
-                d[i + 1] = gg + p;
-                g0 = c * r - b;
-            }
-            if deflated {
-                continue;
-            }
-            d[l] -= p;
-            e[l] = g0;
-            e[mm] = 0.0;
+    if m >= 1 {
+        d[m - 1] = g[(m - 1) * m + m - 1];
+        e[m - 1] = 0.0;
+    }
+}
+
+/// f'/f and f''/f at `x` of f(x) = det(x I - T), T the tridiagonal matrix of diagonal `d`
+/// and subdiagonal `e`, by the three-term recurrence f_k = (x - d_k) f_(k-1) - e_(k-1)^2
+/// f_(k-2) and its derivatives, rescaled where they grow or shrink out of range.
+fn characteristic_ratios(d: &[f64], e: &[f64], x: f64) -> (f64, f64) {
+    let (mut f0, mut f1) = (1.0, x - d[0]);
+    let (mut g0, mut g1) = (0.0, 1.0);
+    let (mut h0, mut h1) = (0.0, 0.0);
+    for k in 1..d.len() {
+        let (a, b) = (x - d[k], e[k - 1] * e[k - 1]);
+        let f2 = a * f1 - b * f0;
+        let g2 = f1 + a * g1 - b * g0;
+        let h2 = 2.0 * g1 + a * h1 - b * h0;
+        (f0, f1, g0, g1, h0, h1) = (f1, f2, g1, g2, h1, h2);
+        let big = f1.abs().max(g1.abs()).max(h1.abs());
+        if !(1e-100..=1e100).contains(&big) && big > 0.0 {
+            let s = 1.0 / big;
+            (f0, f1, g0, g1, h0, h1) = (f0 * s, f1 * s, g0 * s, g1 * s, h0 * s, h1 * s);
         }
     }
-    true
+    (g1 / f1, h1 / f1)
+}
+
+/// The largest (`from_above`) or smallest eigenvalue of the symmetric tridiagonal matrix
+/// (`d`, `e`) by Laguerre's method on its characteristic polynomial, started outside the
+/// Gershgorin interval: for a polynomial with real roots the iterates move monotonically to
+/// the extreme root and converge cubically. Stops at the rounding floor (`scale` the
+/// matrix's magnitude).
+fn extreme_root(d: &[f64], e: &[f64], from_above: bool, start: f64, scale: f64) -> f64 {
+    let n = d.len() as f64;
+    let mut x = start;
+    for _ in 0..100 {
+        let (g, f2) = characteristic_ratios(d, e, x);
+        let h = g * g - f2;
+        let root = ((n - 1.0) * (n * h - g * g)).max(0.0).sqrt();
+        let denom = if g >= 0.0 { g + root } else { g - root };
+        if denom == 0.0 || !denom.is_finite() {
+            break;
+        }
+        let step = n / denom;
+        let next = x - step;
+        // monotone: a step back out is rounding
+        if (from_above && next >= x) || (!from_above && next <= x) || !next.is_finite() {
+            break;
+        }
+        x = next;
+        if step.abs() <= 4.0 * f64::EPSILON * scale {
+            break;
+        }
+    }
+    x
+}
+
+/// The smallest and the largest eigenvalue of the symmetric `m` x `m` matrix `g`
+/// (column-major, both triangles, overwritten; `d`, `e` scratch of length m):
+/// [`tridiagonalize`], then [`extreme_root`] from each end of the Gershgorin interval.
+/// Accurate to a few units of rounding of the largest eigenvalue's magnitude.
+pub fn extreme_eigenvalues(g: &mut [f64], m: usize, d: &mut [f64], e: &mut [f64]) -> (f64, f64) {
+    if m == 0 {
+        return (f64::NAN, f64::NAN);
+    }
+    tridiagonalize(g, m, d, e);
+    let (d, e) = (&d[..m], &e[..m]);
+    if m == 1 {
+        return (d[0], d[0]);
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..m {
+        let r = e[k].abs() + if k > 0 { e[k - 1].abs() } else { 0.0 };
+        lo = lo.min(d[k] - r);
+        hi = hi.max(d[k] + r);
+    }
+    let scale = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+    let margin = 1e-3 * scale;
+    let max = extreme_root(d, e, true, hi + margin, scale);
+    let min = extreme_root(d, e, false, lo - margin, scale);
+    (min, max)
 }
 
 #[cfg(test)]
@@ -360,5 +365,56 @@ mod tests {
         let mut w = DVector::zeros(n);
         let c = condition_estimate(norm1(&a), &lu, &piv, &mut w);
         assert!((c - 1e6).abs() / 1e6 < 1e-9, "{c}");
+    }
+
+    /// The second-difference matrix tridiag(-1, 2, -1) of order m has the eigenvalues
+    /// 2 - 2 cos(k pi / (m + 1)); scaled rows and columns of a random matrix, a matrix with
+    /// one eigenvalue of multiplicity m, and the extremes of nalgebra's eigensolver.
+    #[test]
+    fn extreme_eigenvalues_match_closed_forms() {
+        for m in [2usize, 3, 7, 23, 40] {
+            let t = DMatrix::from_fn(m, m, |i, j| match i.abs_diff(j) {
+                0 => 2.0,
+                1 => -1.0,
+                _ => 0.0,
+            });
+            let mut g = t.as_slice().to_vec();
+            let (mut d, mut e) = (vec![0.0; m], vec![0.0; m]);
+            let (min, max) = extreme_eigenvalues(&mut g, m, &mut d, &mut e);
+            let pi = std::f64::consts::PI;
+            let lo = 2.0 - 2.0 * (pi / (m + 1) as f64).cos();
+            let hi = 2.0 - 2.0 * (m as f64 * pi / (m + 1) as f64).cos();
+            assert!((min - lo).abs() <= 1e-14 * 4.0, "{m}: {min} vs {lo}");
+            assert!((max - hi).abs() <= 1e-14 * 4.0, "{m}: {max} vs {hi}");
+        }
+        // 3 I: one eigenvalue, m times
+        let mut g = DMatrix::<f64>::identity(6, 6)
+            .scale(3.0)
+            .as_slice()
+            .to_vec();
+        let (mut d, mut e) = (vec![0.0; 6], vec![0.0; 6]);
+        let (min, max) = extreme_eigenvalues(&mut g, 6, &mut d, &mut e);
+        assert!(
+            (min - 3.0).abs() < 1e-14 && (max - 3.0).abs() < 1e-14,
+            "{min} {max}"
+        );
+        // an ill-conditioned Gram matrix: rows scaled from 1 to 1e-4
+        let (m, n) = (12, 30);
+        let a = DMatrix::from_fn(m, n, |i, j| {
+            (((i * 37 + j * 11) % 23) as f64 / 23.0 - 0.4) * 10f64.powf(-(i as f64) / 3.0)
+        });
+        let g = &a * a.transpose();
+        let want = g.clone().symmetric_eigenvalues();
+        let (wmin, wmax) = (want.min(), want.max());
+        let mut work = g.as_slice().to_vec();
+        let (mut d, mut e) = (vec![0.0; m], vec![0.0; m]);
+        let (min, max) = extreme_eigenvalues(&mut work, m, &mut d, &mut e);
+        assert!((max - wmax).abs() <= 1e-13 * wmax, "{max} vs {wmax}");
+        assert!((min - wmin).abs() <= 1e-13 * wmax, "{min} vs {wmin}");
+        assert!(
+            wmax / wmin > 1e6,
+            "the case is ill conditioned: {}",
+            wmax / wmin
+        );
     }
 }

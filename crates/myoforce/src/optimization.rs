@@ -301,9 +301,9 @@ struct FrameBuffers {
     /// the reactions of the reduced solution while the accuracy check solves again
     reduced: nalgebra::DVector<f64>,
     /// the Gram matrix C_red N (C_red N)^T and the eigenvalue scratch of [`condition`]
-    gram: Vec<f64>,
-    /// C_red N's rows, contiguous, for the Gram matrix
-    rows: Vec<f64>,
+    gram: nalgebra::DMatrix<f64>,
+    /// (C_red N)^T, for the Gram matrix
+    rows: nalgebra::DMatrix<f64>,
     diag: Vec<f64>,
     off: Vec<f64>,
 }
@@ -314,8 +314,8 @@ impl FrameBuffers {
             recruit: RecruitWorkspace::default(),
             forces: nalgebra::DVector::zeros(na),
             reduced: ws.lambda.clone(),
-            gram: vec![0.0; n_dof * n_dof],
-            rows: vec![0.0; n_dof * na],
+            gram: nalgebra::DMatrix::zeros(n_dof, n_dof),
+            rows: nalgebra::DMatrix::zeros(na, n_dof),
             diag: vec![0.0; n_dof],
             off: vec![0.0; n_dof],
         }
@@ -413,7 +413,7 @@ fn unit(model: &Model, c: usize) -> &'static str {
 
 /// Condition number of C_red N, the ratio of its extreme singular values, as the square
 /// root of that of the extreme eigenvalues of its n_DOF x n_DOF Gram matrix (C_red N)
-/// (C_red N)^T ([`dense::symmetric_eigenvalues`]). The Gram matrix's rounding (n_DOF times
+/// (C_red N)^T ([`dense::extreme_eigenvalues`]). The Gram matrix's rounding (n_DOF times
 /// the machine epsilon of its largest eigenvalue) hides singular values below about 1e-7 of
 /// the largest: a matrix that ill-conditioned (or singular) reads as infinite.
 fn condition(problem: &Problem, buffers: &mut FrameBuffers) -> f64 {
@@ -421,17 +421,14 @@ fn condition(problem: &Problem, buffers: &mut FrameBuffers) -> f64 {
     if m == 0 {
         return 1.0;
     }
-    let g = &mut buffers.gram;
-    g.resize(m * m, 0.0);
-    dense::gram_of_rows(problem.a.as_slice(), m, &mut buffers.rows, g);
+    dense::gram(&problem.a, &mut buffers.rows, &mut buffers.gram);
     let (d, e) = (&mut buffers.diag, &mut buffers.off);
     d.resize(m, 0.0);
     e.resize(m, 0.0);
-    if !dense::symmetric_eigenvalues(g, m, d, e) {
+    let (min, max) = dense::extreme_eigenvalues(buffers.gram.as_mut_slice(), m, d, e);
+    if !(min.is_finite() && max.is_finite()) {
         return f64::NAN;
     }
-    let max = d.iter().fold(0.0f64, |s, v| s.max(*v));
-    let min = d.iter().fold(f64::INFINITY, |s, v| s.min(*v));
     if max > 0.0 && min > (m as f64) * f64::EPSILON * max {
         (max / min).sqrt()
     } else {
@@ -515,7 +512,7 @@ mod tests {
     use super::*;
     use nalgebra::DMatrix;
 
-    /// The tridiagonal QL eigenvalues agree with nalgebra's symmetric eigensolver, and the
+    /// The extreme eigenvalues agree with nalgebra's symmetric eigensolver, and the
     /// condition number with the ratio of the extreme singular values of the SVD.
     #[test]
     fn condition_matches_the_singular_values() {
@@ -529,20 +526,22 @@ mod tests {
             want.sort_by(f64::total_cmp);
             let mut work = g.as_slice().to_vec();
             let (mut d, mut e) = (vec![0.0; m], vec![0.0; m]);
-            assert!(dense::symmetric_eigenvalues(&mut work, m, &mut d, &mut e));
-            d.sort_by(f64::total_cmp);
+            let (min, max) = dense::extreme_eigenvalues(&mut work, m, &mut d, &mut e);
             let top = want[m - 1];
-            for (a, b) in d.iter().zip(&want) {
-                assert!((a - b).abs() <= 1e-12 * top, "{m}: {a} vs {b}");
-            }
+            assert!((max - top).abs() <= 1e-12 * top, "{m}: {max} vs {top}");
+            assert!(
+                (min - want[0]).abs() <= 1e-12 * top,
+                "{m}: {min} vs {}",
+                want[0]
+            );
             let s = p.a.singular_values();
             let svd = s.max() / s.min();
             let mut buffers = FrameBuffers {
                 recruit: RecruitWorkspace::default(),
                 forces: nalgebra::DVector::zeros(n),
                 reduced: nalgebra::DVector::zeros(1),
-                gram: Vec::new(),
-                rows: Vec::new(),
+                gram: DMatrix::zeros(0, 0),
+                rows: DMatrix::zeros(0, 0),
                 diag: Vec::new(),
                 off: Vec::new(),
             };
@@ -562,8 +561,8 @@ mod tests {
             recruit: RecruitWorkspace::default(),
             forces: nalgebra::DVector::zeros(5),
             reduced: nalgebra::DVector::zeros(1),
-            gram: Vec::new(),
-            rows: Vec::new(),
+            gram: DMatrix::zeros(0, 0),
+            rows: DMatrix::zeros(0, 0),
             diag: Vec::new(),
             off: Vec::new(),
         };
