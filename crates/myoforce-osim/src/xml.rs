@@ -10,6 +10,8 @@ use std::path::{Path, PathBuf};
 pub struct Xml<'a> {
     pub path: PathBuf,
     pub doc: Document<'a>,
+    /// byte offsets of the text's line breaks, for [`Xml::line`]
+    newlines: Vec<usize>,
 }
 
 impl<'a> Xml<'a> {
@@ -30,12 +32,20 @@ impl<'a> Xml<'a> {
         Ok(Xml {
             path: path.to_path_buf(),
             doc,
+            newlines: text
+                .bytes()
+                .enumerate()
+                .filter(|(_, b)| *b == b'\n')
+                .map(|(i, _)| i)
+                .collect(),
         })
     }
 
-    /// 1-based line of a node.
+    /// 1-based line of a node (a binary search over the line breaks: models store the line
+    /// of every component they read).
     pub fn line(&self, node: Node) -> u32 {
-        self.doc.text_pos_at(node.range().start).row
+        let at = node.range().start;
+        (self.newlines.partition_point(|&p| p < at) + 1) as u32
     }
 
     /// An error at `node`, naming its tag and `name` attribute.
@@ -252,4 +262,27 @@ pub fn name_of<'a>(node: Node<'a, '_>) -> &'a str {
 /// A number as OpenSim writes it (also `inf`, `-Inf`, `infinity`, `NaN`).
 pub fn parse_number(t: &str) -> Option<f64> {
     t.trim().parse::<f64>().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The line of every node agrees with roxmltree's own text position, on a file with
+    /// blank lines, CRLF breaks and several elements on one line.
+    #[test]
+    fn lines_match_the_text_positions() {
+        let text = "<?xml version=\"1.0\"?>\r\n<A>\n\n  <B name=\"b\"><C>1</C></B>\r\n<D/>\n\n\n<E>\n</E></A>\n";
+        let xml = Xml::parse(text, Path::new("t.xml")).unwrap();
+        let mut n = 0;
+        for node in xml.doc.descendants() {
+            assert_eq!(
+                xml.line(node),
+                xml.doc.text_pos_at(node.range().start).row,
+                "{node:?}"
+            );
+            n += 1;
+        }
+        assert!(n > 6);
+    }
 }
