@@ -7,11 +7,10 @@
 //! tension then applies minus that column to the bodies. A reserve actuator's column is minus
 //! the Jacobian row of its coordinate's driver: it applies a generalized force to the coordinate.
 
-use crate::kinematics::TreeJacobian;
 use crate::model::Model;
 use crate::muscle::{PathPoint, ReserveKind};
-use crate::workspace::Workspace;
-use nalgebra::{DMatrix, Vector3};
+use crate::workspace::{set_bits, Workspace};
+use nalgebra::Vector3;
 
 /// Fills `ws.actuator_columns` (muscles, then reserves) and `ws.muscle_length`. Needs the
 /// position analysis and the velocity analysis's Jacobian (reserves and moving path points).
@@ -22,8 +21,16 @@ use nalgebra::{DMatrix, Vector3};
 /// Jacobian (row_c . v = q_dot_c) that is the column term (dl/dq_c) row_c^T.
 pub fn columns(model: &Model, ws: &mut Workspace) {
     let nm = model.muscles.len();
-    // one memset (nalgebra's fill writes element by element)
-    ws.actuator_columns.as_mut_slice().fill(0.0);
+    // clear the blocks each column had in the previous frame
+    let words = ws.body_words;
+    for a in 0..ws.actuator_columns.ncols() {
+        let bits = &mut ws.actuator_bodies[a * words..(a + 1) * words];
+        let col = &mut ws.actuator_columns.as_mut_slice()[a * 6 * ws.n_bodies..];
+        for i in set_bits(bits) {
+            col[6 * i..6 * i + 6].fill(0.0);
+        }
+        bits.fill(0);
+    }
     for (m, muscle) in model.muscles.iter().enumerate() {
         let mut length = 0.0;
         let wraps = model.muscle_wraps.get(m).map_or(&[][..], |w| &w[..]);
@@ -67,7 +74,7 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
         match reserve.kind {
             ReserveKind::Coordinate(c) => {
                 let row = ws.driver_row[c];
-                add_row(&mut ws.actuator_columns, nm + r, &ws.tree, row, -1.0);
+                add_row(ws, nm + r, row, -1.0);
             }
             _ => {
                 let mut loads = [(0, Vector3::zeros(), Vector3::zeros()); 2];
@@ -75,6 +82,9 @@ pub fn columns(model: &Model, ws: &mut Workspace) {
                 for l in reserve_body_loads(model, ws, &reserve.kind) {
                     loads[n] = l;
                     n += 1;
+                }
+                for &(b, _, _) in &loads[..n] {
+                    mark(ws, nm + r, b);
                 }
                 let mut col = ws.actuator_columns.column_mut(nm + r);
                 for &(b, f, m) in &loads[..n] {
@@ -162,6 +172,9 @@ fn segment(
     }
     let u: Vector3<f64> = delta / l;
     if p.body != q.body {
+        for b in [p.body, q.body].into_iter().flatten() {
+            mark(ws, m, b);
+        }
         let mut col = ws.actuator_columns.column_mut(m);
         if let Some(i) = p.body {
             let mp = sp.cross(&(ws.rot_in_ground[i].transpose() * u));
@@ -192,13 +205,7 @@ fn segment(
             let c = mc.coordinate;
             let dl_dq = sign * ub[k] * mc.function.eval2(ws.q[c])[1];
             if dl_dq != 0.0 {
-                add_row(
-                    &mut ws.actuator_columns,
-                    m,
-                    &ws.tree,
-                    ws.driver_row[c],
-                    dl_dq,
-                );
+                add_row(ws, m, ws.driver_row[c], dl_dq);
             }
         }
     }
@@ -218,12 +225,24 @@ fn segment_between(
     segment(ws, m, p, (pg, sp), q, (qg, sq))
 }
 
-/// column m of `cols` += s * row `row` of the constraint Jacobian, whose only nonzero blocks
-/// are those of the joint's child and parent ([`crate::kinematics::TreeJacobian`])
+/// Notes that actuator `a`'s column has a block on `body` ([`Workspace::actuator_bodies`]).
 #[inline]
-fn add_row(cols: &mut DMatrix<f64>, m: usize, tree: &TreeJacobian, row: usize, s: f64) {
+fn mark(ws: &mut Workspace, a: usize, body: usize) {
+    ws.actuator_bodies[a * ws.body_words + body / 64] |= 1 << (body % 64);
+}
+
+/// column m of the actuator columns += s * row `row` of the constraint Jacobian, whose only
+/// nonzero blocks are those of the joint's child and parent
+/// ([`crate::kinematics::TreeJacobian`])
+#[inline]
+fn add_row(ws: &mut Workspace, m: usize, row: usize, s: f64) {
     let (k, local) = (row / 6, row % 6);
-    let mut col = cols.column_mut(m);
+    mark(ws, m, k);
+    if let Some(p) = ws.tree.parent[k] {
+        mark(ws, m, p);
+    }
+    let tree = &ws.tree;
+    let mut col = ws.actuator_columns.column_mut(m);
     for i in 0..6 {
         col[6 * k + i] += s * tree.child_block[k][(local, i)];
     }

@@ -446,8 +446,9 @@ fn accuracy(
 ) -> (f64, f64) {
     buffers.reduced.copy_from(&ws.lambda);
     ws.lambda.copy_from(&ws.d);
-    ws.lambda
-        .gemv(-1.0, &ws.actuator_columns, &buffers.forces, 1.0);
+    let mut lambda = std::mem::take(&mut ws.lambda);
+    ws.subtract_actuator_loads(buffers.forces.as_slice(), &mut lambda);
+    ws.lambda = lambda;
     ws.tree.solve_transpose(&mut ws.lambda);
     let (mut ef, mut em) = (0.0, 0.0);
     for (k, l) in loads.iter().enumerate() {

@@ -15,8 +15,8 @@
 //! (crate::coupler).
 
 use crate::model::Model;
-use crate::workspace::Workspace;
-use nalgebra::{DMatrix, DVector, DVectorView, Vector6};
+use crate::workspace::{set_bits, Workspace};
+use nalgebra::{DMatrix, DVector, Vector6};
 
 /// Householder QR of `a` (m x k, m >= k) in place: R on and above the diagonal, the
 /// Householder vectors (unit first entry implied) below it, their scalars in `tau`.
@@ -133,18 +133,18 @@ pub fn reduce(model: &Model, ws: &mut Workspace) -> Result<(), ReduceError> {
             ws.qt_d[lead + r] += zt.fixed_view::<6, 1>(6 * i, r).dot(&di);
         }
     }
-    let nb = ws.n_bodies;
+    let n = 6 * ws.n_bodies;
+    let (zt, cols) = (zt.as_slice(), ws.actuator_columns.as_slice());
+    let words = ws.body_words;
     for a in 0..ws.actuator_columns.ncols() {
-        for r in 0..n_dof {
-            ws.qt_actuators[(lead + r, a)] = 0.0;
-        }
-        for i in 0..nb {
-            let ci = ws.actuator_columns.fixed_view::<6, 1>(6 * i, a);
-            if ci.iter().all(|&v| v == 0.0) {
-                continue;
-            }
+        let out = &mut ws.qt_actuators.as_mut_slice()[a * n + lead..a * n + lead + n_dof];
+        out.fill(0.0);
+        let col = &cols[a * n..(a + 1) * n];
+        for i in set_bits(&ws.actuator_bodies[a * words..(a + 1) * words]) {
+            let ci = &col[6 * i..6 * i + 6];
             for &r in &ws.body_reduced_rows[i] {
-                ws.qt_actuators[(lead + r, a)] += zt.fixed_view::<6, 1>(6 * i, r).dot(&ci);
+                let zi = &zt[r * n + 6 * i..r * n + 6 * i + 6];
+                out[r] += zi.iter().zip(ci).map(|(z, c)| z * c).sum::<f64>();
             }
         }
     }
@@ -264,8 +264,9 @@ pub fn n_lead(ws: &Workspace) -> usize {
 /// Into `ws.lambda`. Needs the velocity analysis, `ws.d` and `ws.actuator_columns`.
 pub fn reactions(ws: &mut Workspace, forces: &[f64]) {
     ws.lambda.copy_from(&ws.d);
-    let f = DVectorView::from_slice(forces, forces.len());
-    ws.lambda.gemv(-1.0, &ws.actuator_columns, &f, 1.0);
+    let mut lambda = std::mem::take(&mut ws.lambda);
+    ws.subtract_actuator_loads(forces, &mut lambda);
+    ws.lambda = lambda;
     ws.tree.solve_transpose(&mut ws.lambda);
     for &row in &ws.dropped_rows {
         ws.lambda[row] = 0.0;

@@ -61,6 +61,11 @@ pub struct Workspace {
     pub muscle_length: Vec<f64>,
     /// [C_Mus C_res] (6 nB x (nM + nR)), Eqn 2.16
     pub actuator_columns: DMatrix<f64>,
+    /// per actuator, a bitset of `body_words` words of the bodies whose blocks of its column
+    /// may be nonzero (every other block is zero): the columns are cleared, reduced and
+    /// applied over these blocks only ([`set_bits`])
+    pub actuator_bodies: Vec<u64>,
+    pub body_words: usize,
     /// the wrapping pass's buffers (crate::wrap), sized for the model's longest strand and
     /// most wraps of a muscle
     pub wrap: WrapScratch,
@@ -174,6 +179,8 @@ impl Workspace {
             body_reduced_rows,
             muscle_length: vec![0.0; model.muscles.len()],
             actuator_columns: DMatrix::zeros(n, na),
+            actuator_bodies: vec![0; na * nb.div_ceil(64)],
+            body_words: nb.div_ceil(64),
             wrap: WrapScratch::for_model(model),
             reaction_qr: DMatrix::zeros(n, nk),
             reaction_tau: vec![0.0; nk],
@@ -200,6 +207,26 @@ impl Workspace {
             lambda: DVector::zeros(n),
             scratch: DVector::zeros(n),
             driver_row,
+        }
+    }
+
+    /// The bodies on which actuator `a`'s column may be nonzero, in increasing order.
+    pub fn actuator_bodies(&self, a: usize) -> impl Iterator<Item = usize> + '_ {
+        set_bits(&self.actuator_bodies[a * self.body_words..(a + 1) * self.body_words])
+    }
+
+    /// C_act f subtracted from `out` (6 nB), over the blocks the actuators act on.
+    pub fn subtract_actuator_loads(&self, forces: &[f64], out: &mut DVector<f64>) {
+        for (a, &f) in forces.iter().enumerate() {
+            if f == 0.0 {
+                continue;
+            }
+            let col = self.actuator_columns.column(a);
+            for i in self.actuator_bodies(a) {
+                for k in 6 * i..6 * i + 6 {
+                    out[k] -= f * col[k];
+                }
+            }
         }
     }
 
@@ -233,4 +260,19 @@ impl Workspace {
         let c = model.bodies[body].mass_center_in_body;
         self.com_in_ground[body] + self.rot_in_ground[body] * (point_in_body - c)
     }
+}
+
+/// The indices of the set bits of `words` (bit b of word w is index 64 w + b), in order.
+pub fn set_bits(words: &[u64]) -> impl Iterator<Item = usize> + '_ {
+    words.iter().enumerate().flat_map(|(w, &word)| {
+        let mut rest = word;
+        std::iter::from_fn(move || {
+            if rest == 0 {
+                return None;
+            }
+            let b = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            Some(64 * w + b)
+        })
+    })
 }
