@@ -2,6 +2,7 @@
 other on this machine, with both times and their ratio.
 
     python3 tools/side_by_side.py [--case gait2392|gait10dof18musc|all] [--myoforce PATH]
+                                  [--repeat N]
 
 Both solve p = 2 (activation squared), no muscle physiology, the same frames. Times:
 - whole process: OpenSim's Python script from the tool's set-up to the end of its run, the
@@ -11,12 +12,17 @@ Both solve p = 2 (activation squared), no muscle physiology, the same frames. Ti
   motion and loads, but not the model) per frame; myoforce's frame loop per frame (the sum
   of its `solve_us`, kinematics to the accuracy check) and, of that, the recruitment alone
   (`recruit_us`), with the paths the frames took.
+OpenSim runs once (its analysis is already an average over some seconds); `myoforce run` runs
+--repeat times (default 5) right after it, and each of its times is the median over those
+runs (a run of 151 frames lasts some milliseconds, so one run is at the mercy of the
+machine's other work); the slowest and fastest runs are printed beside it.
 Needs `pip install opensim numpy` and ../shared/data.
 """
 import collections
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -102,16 +108,29 @@ def myoforce_run(exe, c, out, t0, t1):
                 recruit_s=recruit, paths=dict(paths))
 
 
+def median_run(runs):
+    """The runs' median of every time, with the extremes of the frame loop's."""
+    out = dict(runs[0])
+    for k in ("whole_s", "analysis_s", "recruit_s"):
+        out[k] = statistics.median(r[k] for r in runs)
+    out["analysis_range"] = (min(r["analysis_s"] for r in runs), max(r["analysis_s"] for r in runs))
+    out["runs"] = len(runs)
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", default="all")
     ap.add_argument("--myoforce", default=os.path.join(here, "..", "target", "release", "myoforce"))
+    ap.add_argument("--repeat", type=int, default=5)
     a = ap.parse_args()
     cases = CASES if a.case == "all" else {a.case: CASES[a.case]}
     for name, c in cases.items():
         with tempfile.TemporaryDirectory() as d:
             o = opensim_so(c, os.path.join(d, "opensim"))
-            m = myoforce_run(a.myoforce, c, os.path.join(d, "myoforce"), o["t0"], o["t1"])
+            runs = [myoforce_run(a.myoforce, c, os.path.join(d, f"myoforce{k}"), o["t0"], o["t1"])
+                    for k in range(max(a.repeat, 1))]
+            m = median_run(runs)
         nf_o, nf_m = o["frames"], max(m["frames"], 1)
         print(f"{name}: OpenSim {nf_o} frames, myoforce {m['frames']} ({m['solved']} solved; "
               f"paths {m['paths']})")
@@ -126,6 +145,9 @@ def main():
         pr = m["recruit_s"] / nf_m
         print(f"    of which myoforce's recruitment: {pr * 1e3:.4f} ms per frame "
               f"(OpenSim's analysis per frame / that: {po / pr:.0f}x)")
+        lo, hi = (x / nf_m for x in m["analysis_range"])
+        print(f"    myoforce: median of {m['runs']} runs; its frame loop per frame ranged "
+              f"{lo * 1e3:.4f}-{hi * 1e3:.4f} ms (ratio {po / hi:.0f}x-{po / lo:.0f}x)")
 
 
 if __name__ == "__main__":

@@ -148,14 +148,14 @@ pub fn with_opensim_loads_at_frames(
     if input.opensim_loads.is_empty() {
         return Ok(model);
     }
-    let d = match drivers::prepare(&model, series, opts) {
-        Ok(d) => d,
+    let times = match drivers::frame_times(series, opts) {
+        Ok(t) => t,
         Err(_) => return Ok(model), // the job reports the motion's error itself
     };
     let mut b = input.builder.clone();
     for l in b.external_loads.iter_mut() {
         if input.opensim_loads.contains(&l.name) {
-            *l = myoforce_osim::loads::resample_like_opensim(l, &d.times)
+            *l = myoforce_osim::loads::resample_like_opensim(l, &times)
                 .map_err(anyhow::Error::msg)
                 .with_context(|| format!("external load '{}'", l.name))?;
         }

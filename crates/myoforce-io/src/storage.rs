@@ -194,6 +194,8 @@ pub struct StorageWriter {
 }
 
 impl StorageWriter {
+    /// The file's text: OpenSim's header, then one row per time (8 decimals) with every value
+    /// in the shortest decimal form that reads back to the same double (ryu).
     pub fn to_text(&self) -> String {
         let mut s = String::with_capacity(64 + self.times.len() * (self.labels.len() + 1) * 16);
         let _ = writeln!(s, "{}", self.name);
@@ -213,13 +215,16 @@ impl StorageWriter {
         }
         s.push('\n');
         let n = self.labels.len();
+        // values in their shortest form that reads back to the same double
+        let mut digits = ryu::Buffer::new();
         for (r, t) in self.times.iter().enumerate() {
             let _ = write!(s, "{t:.8}");
             for v in &self.values[r * n..(r + 1) * n] {
                 if v.is_nan() {
                     s.push_str("\tNaN");
                 } else {
-                    let _ = write!(s, "\t{v:.10e}");
+                    s.push('\t');
+                    s.push_str(digits.format(*v));
                 }
             }
             s.push('\n');
@@ -264,6 +269,28 @@ mod tests {
         assert_eq!(s.in_degrees, Some(true));
         assert_eq!(s.columns[1], vec![2.0, -4.25e-7]);
         assert_eq!(s.times, vec![0.0, 0.01]);
+        // every value reads back to the same double, however many digits it needs
+        let hard = [
+            0.1 + 0.2,
+            1.0 / 3.0,
+            -2.2250738585072014e-308,
+            1e-300,
+            123456789.12345679,
+            -0.0,
+            9007199254740993.0,
+            std::f64::consts::PI * 1e21,
+        ];
+        let w = StorageWriter {
+            name: "test".into(),
+            in_degrees: false,
+            labels: vec!["v".into()],
+            values: hard.to_vec(),
+            times: (0..hard.len()).map(|k| k as f64 * 0.01).collect(),
+        };
+        let s = Storage::parse(&w.to_text(), Path::new("x.sto")).unwrap();
+        for (a, b) in s.columns[0].iter().zip(&hard) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{a:e} vs {b:e}");
+        }
     }
 
     #[test]

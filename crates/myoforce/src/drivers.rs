@@ -202,11 +202,25 @@ fn without_repeated_samples(
     }))
 }
 
-fn prepare_samples(
-    model: &Model,
+/// The analysed times of [`prepare`] without fitting the coordinates: for what must be
+/// sampled at the frames before the drivers are made (OpenSim's loads).
+pub fn frame_times(
     series: &CoordinateSeries,
     opts: &DriverOptions,
-) -> Result<Drivers, DriverError> {
+) -> Result<Vec<f64>, DriverError> {
+    let clean = without_repeated_samples(series)?;
+    let series = clean.as_ref().unwrap_or(series);
+    let (opensim, selected) = select_frames(series, opts)?;
+    let grid = opensim.as_ref().map_or(&series.times[..], |g| &g.times[..]);
+    Ok(selected.iter().map(|&i| grid[i]).collect())
+}
+
+/// The checks of the time column, OpenSim's filter grid where it applies, and the samples
+/// of that grid (or of the motion's) analysed: every `step`-th in the range and its last.
+fn select_frames(
+    series: &CoordinateSeries,
+    opts: &DriverOptions,
+) -> Result<(Option<OpenSimGrid>, Vec<usize>), DriverError> {
     let t = &series.times;
     let n = t.len();
     if n < 3 {
@@ -283,6 +297,22 @@ fn prepare_samples(
             to,
         });
     }
+    Ok((opensim, selected))
+}
+
+fn prepare_samples(
+    model: &Model,
+    series: &CoordinateSeries,
+    opts: &DriverOptions,
+) -> Result<Drivers, DriverError> {
+    let (opensim, selected) = select_frames(series, opts)?;
+    let t = &series.times;
+    let n = t.len();
+    let grid: &[f64] = match &opensim {
+        Some(g) => &g.times,
+        None => t,
+    };
+    let ng = grid.len();
     let nc = model.coordinates.len();
     let nf = selected.len();
     let mut q = vec![0.0; nf * nc];
@@ -453,4 +483,68 @@ fn uniform_rate(t: &[f64]) -> Result<f64, DriverError> {
         }
     }
     Ok(1.0 / dt)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{BodySpec, CoordinateSpec, Frame, JointKindSpec, JointSpec, GROUND};
+    use crate::ModelBuilder;
+    use nalgebra::Vector3;
+
+    fn pendulum() -> Model {
+        let mut b = ModelBuilder::new("pendulum");
+        b.body(BodySpec {
+            name: "link".into(),
+            mass: 1.0,
+            mass_center: [0.2, 0.0, 0.0],
+            inertia: [0.01, 0.01, 0.01, 0.0, 0.0, 0.0],
+        });
+        b.joint(JointSpec {
+            name: "pin".into(),
+            parent: GROUND.into(),
+            child: "link".into(),
+            frame_in_parent: Frame::identity(),
+            frame_in_child: Frame::from_xyz_body_fixed(Vector3::zeros(), Vector3::zeros()),
+            kind: JointKindSpec::Revolute {
+                axis: [0.0, 0.0, 1.0],
+            },
+            coordinates: vec![CoordinateSpec::new("q")],
+        });
+        b.build().unwrap()
+    }
+
+    /// The frames' times without the fit: every 10th sample from 0.05 s, and the range's
+    /// last (0.93 s); and the same times as the fitted drivers' for the plain and for
+    /// OpenSim's padded and resampled grid.
+    #[test]
+    fn frame_times_are_those_of_the_drivers() {
+        // times printed to 8 decimals, as OpenSim writes them (not quite uniform)
+        let times: Vec<f64> = (0..=100)
+            .map(|k| (k as f64 * 0.01 * 1e8).round() / 1e8 + 1e-9 * ((k * 7) % 3) as f64)
+            .collect();
+        let series = CoordinateSeries {
+            columns: vec![("q".into(), times.iter().map(|t| (3.0 * t).sin()).collect())],
+            times,
+        };
+        let mut opts = DriverOptions {
+            from: Some(0.05),
+            to: Some(0.93),
+            step: Some(10),
+            ..Default::default()
+        };
+        let t = frame_times(&series, &opts).unwrap();
+        let want: Vec<f64> = [5, 15, 25, 35, 45, 55, 65, 75, 85, 93]
+            .iter()
+            .map(|&k| series.times[k])
+            .collect();
+        assert_eq!(t, want);
+        let model = pendulum();
+        for filter in [LowpassFilter::ButterworthZeroLag, LowpassFilter::OpenSim] {
+            opts.lowpass_hz = Some(6.0);
+            opts.lowpass_filter = filter;
+            let d = prepare(&model, &series, &opts).unwrap();
+            assert_eq!(frame_times(&series, &opts).unwrap(), d.times, "{filter:?}");
+        }
+    }
 }

@@ -301,9 +301,9 @@ struct FrameBuffers {
     /// the reactions of the reduced solution while the accuracy check solves again
     reduced: nalgebra::DVector<f64>,
     /// the Gram matrix C_red N (C_red N)^T and the eigenvalue scratch of [`condition`]
-    gram: nalgebra::DMatrix<f64>,
-    /// (C_red N)^T, for the Gram matrix
-    rows: nalgebra::DMatrix<f64>,
+    gram: Vec<f64>,
+    /// C_red N's rows, one after the other, for the Gram matrix
+    rows: Vec<f64>,
     diag: Vec<f64>,
     off: Vec<f64>,
 }
@@ -314,8 +314,8 @@ impl FrameBuffers {
             recruit: RecruitWorkspace::default(),
             forces: nalgebra::DVector::zeros(na),
             reduced: ws.lambda.clone(),
-            gram: nalgebra::DMatrix::zeros(n_dof, n_dof),
-            rows: nalgebra::DMatrix::zeros(na, n_dof),
+            gram: vec![0.0; n_dof * n_dof],
+            rows: vec![0.0; n_dof * na],
             diag: vec![0.0; n_dof],
             off: vec![0.0; n_dof],
         }
@@ -421,11 +421,16 @@ fn condition(problem: &Problem, buffers: &mut FrameBuffers) -> f64 {
     if m == 0 {
         return 1.0;
     }
-    dense::gram(&problem.a, &mut buffers.rows, &mut buffers.gram);
+    dense::gram(
+        problem.a.as_slice(),
+        m,
+        &mut buffers.rows,
+        &mut buffers.gram,
+    );
     let (d, e) = (&mut buffers.diag, &mut buffers.off);
     d.resize(m, 0.0);
     e.resize(m, 0.0);
-    let (min, max) = dense::extreme_eigenvalues(buffers.gram.as_mut_slice(), m, d, e);
+    let (min, max) = dense::extreme_eigenvalues(&mut buffers.gram, m, d, e);
     if !(min.is_finite() && max.is_finite()) {
         return f64::NAN;
     }
@@ -541,8 +546,8 @@ mod tests {
                 recruit: RecruitWorkspace::default(),
                 forces: nalgebra::DVector::zeros(n),
                 reduced: nalgebra::DVector::zeros(1),
-                gram: DMatrix::zeros(0, 0),
-                rows: DMatrix::zeros(0, 0),
+                gram: Vec::new(),
+                rows: Vec::new(),
                 diag: Vec::new(),
                 off: Vec::new(),
             };
@@ -562,8 +567,8 @@ mod tests {
             recruit: RecruitWorkspace::default(),
             forces: nalgebra::DVector::zeros(5),
             reduced: nalgebra::DVector::zeros(1),
-            gram: DMatrix::zeros(0, 0),
-            rows: DMatrix::zeros(0, 0),
+            gram: Vec::new(),
+            rows: Vec::new(),
             diag: Vec::new(),
             off: Vec::new(),
         };
