@@ -118,10 +118,10 @@ impl Storage {
         let mut times = Vec::new();
         let mut columns = vec![Vec::new(); labels.len()];
         for (i, l) in lines.iter().enumerate().skip(names_line + 1) {
-            if l.trim().is_empty() {
+            if l.trim_ascii().is_empty() {
                 continue;
             }
-            let mut fields = l.split_whitespace();
+            let mut fields = l.split_ascii_whitespace();
             let line = i + 1;
             let mut parse = |what: &str| -> Result<f64, StorageError> {
                 let f = fields.next().ok_or_else(|| {
