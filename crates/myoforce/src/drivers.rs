@@ -3,7 +3,7 @@
 //! once per trial, before the frame loop.
 
 use crate::model::Model;
-use crate::signal::{self, QuinticSpline};
+use crate::signal::{self, QuinticFit};
 
 /// Sampled coordinates in SI units (rad, m), one column per coordinate name.
 #[derive(Debug, Clone, Default)]
@@ -322,6 +322,7 @@ fn prepare_samples(
     let mut d0 = vec![0.0; ng];
     let mut d1 = vec![0.0; ng];
     let mut d2 = vec![0.0; ng];
+    let mut fit: Option<QuinticFit> = None;
     for (c, coord) in model.coordinates.iter().enumerate() {
         if let Some(v) = coord.locked_value {
             for f in 0..nf {
@@ -379,7 +380,11 @@ fn prepare_samples(
                 signal::central_differences(grid, y, &mut d1, &mut d2).map_err(sig)?;
             }
             Derivatives::Spline => {
-                let s = QuinticSpline::new(grid, y).map_err(sig)?;
+                // one factorization for every coordinate (the system depends on the times)
+                if fit.is_none() {
+                    fit = Some(QuinticFit::new(grid).map_err(sig)?);
+                }
+                let s = fit.as_ref().expect("fitted above").spline(y).map_err(sig)?;
                 s.eval_at_knots(&mut d0, &mut d1, &mut d2);
             }
         }
@@ -404,12 +409,13 @@ fn prepare_samples(
 struct OpenSimGrid {
     /// half the motion's length: samples padded at each end
     pad: usize,
-    padded: Vec<f64>,
-    /// the grid the filter and the spline use (`padded`, or its resampling)
+    /// the grid the filter and the spline use (the padded times, or their resampling)
     times: Vec<f64>,
-    resampled: bool,
     /// s, the sample interval the filter assumes (OpenSim: the smallest time step)
     dt: f64,
+    /// where resampled: the spline system on the padded times, factored once for every
+    /// coordinate
+    fit: Option<QuinticFit>,
 }
 
 fn opensim_grid(t: &[f64]) -> Result<OpenSimGrid, DriverError> {
@@ -438,12 +444,16 @@ fn opensim_grid(t: &[f64]) -> Result<OpenSimGrid, DriverError> {
     } else {
         padded.clone()
     };
+    let fit = if resampled {
+        Some(QuinticFit::new(&padded).map_err(sig)?)
+    } else {
+        None
+    };
     Ok(OpenSimGrid {
         pad,
-        padded,
         times,
-        resampled,
         dt: dtmin,
+        fit,
     })
 }
 
@@ -458,8 +468,8 @@ impl OpenSimGrid {
     ) -> Result<Vec<f64>, signal::SignalError> {
         debug_assert_eq!(t.len(), y.len());
         let padded = signal::pad_odd_reflection(y, self.pad)?;
-        let mut out = if self.resampled {
-            let s = QuinticSpline::new(&self.padded, &padded)?;
+        let mut out = if let Some(fit) = &self.fit {
+            let s = fit.spline(&padded)?;
             self.times.iter().map(|&x| s.eval(x)[0]).collect()
         } else {
             padded

@@ -204,106 +204,173 @@ const KL: usize = 3;
 const KU: usize = 3;
 const W: usize = 2 * KL + KU + 1;
 
-impl QuinticSpline {
-    /// Fits the spline; needs at least 3 finite samples at strictly increasing times.
-    pub fn new(times: &[f64], values: &[f64]) -> Result<Self, SignalError> {
-        check_series(times, values, "a quintic spline", 3)?;
-        let n = times.len();
-        let (t, y) = (times, values);
-        let nn = 2 * n;
-        // Unknowns z[2i] = s_i y'_i, z[2i+1] = s_i^2 y''_i with a local spacing s_i, and rows
-        // scaled by s_i^4 (row 2i, fourth derivative) and s_i^3 (row 2i+1, third derivative),
-        // so that the entries are O(1) whatever the time unit. Row r stores columns
-        // r-KL ..= r+KL+KU (the extra KL columns take the fill of row interchanges).
-        let h = |j: usize| t[j + 1] - t[j];
-        let scale = |i: usize| {
-            if i == 0 {
-                h(0)
-            } else if i == n - 1 {
-                h(n - 2)
-            } else {
-                0.5 * (h(i - 1) + h(i))
-            }
-        };
-        let mut a = vec![0.0; nn * W];
-        let mut z = vec![0.0; nn];
-        let at = |r: usize, c: usize| r * W + c + KL - r;
+/// The factored system of [`QuinticSpline`] on one set of knot times: its matrix depends on
+/// the times only (the values enter the right side), so one factorization serves every
+/// coordinate of a motion. The elimination is the one [`QuinticSpline::new`] does, its
+/// multipliers kept, so the fits are bit-identical.
+#[derive(Debug, Clone)]
+pub struct QuinticFit {
+    t: Vec<f64>,
+    /// band rows (width W) of U, with the multipliers in the eliminated entries
+    a: Vec<f64>,
+    /// the row swapped with row k at step k
+    pivots: Vec<usize>,
+}
 
-        // Adds `sign * row_scale * E` to row `r`, where E is one of the end-derivative
-        // expressions of segment j (knots j, j+1) as coefficients of
-        // [y'_j, y''_j, y'_{j+1}, y''_{j+1}] plus a constant in dy = y_{j+1} - y_j.
-        let mut add = |r: usize, j: usize, kind: Deriv, sign: f64, row_scale: f64| {
-            let hj = h(j);
-            let dy = y[j + 1] - y[j];
-            let (k, cst) = kind.coefficients(hj, dy);
-            let f = sign * row_scale;
-            let (s0, s1) = (scale(j), scale(j + 1));
-            a[at(r, 2 * j)] += f * k[0] / s0;
-            a[at(r, 2 * j + 1)] += f * k[1] / (s0 * s0);
-            a[at(r, 2 * j + 2)] += f * k[2] / s1;
-            a[at(r, 2 * j + 3)] += f * k[3] / (s1 * s1);
-            z[r] -= f * cst;
+#[inline]
+fn band_at(r: usize, c: usize) -> usize {
+    r * W + c + KL - r
+}
+
+/// The end-derivative expressions of segment `j` that the knots' rows take, as
+/// (row, segment, expression, sign, row scale): C4 continuity (row 2i, scaled by s_i^4) and
+/// C3 (row 2i + 1, s_i^3).
+fn quintic_rows(
+    n: usize,
+    scale: impl Fn(usize) -> f64,
+) -> impl Iterator<Item = (usize, usize, Deriv, f64, f64)> {
+    (0..n).flat_map(move |i| {
+        let s = scale(i);
+        let (s3, s4) = (s * s * s, s * s * s * s);
+        let left = (i > 0).then(|| {
+            [
+                (2 * i, i - 1, Deriv::FourthRight, 1.0, s4),
+                (2 * i + 1, i - 1, Deriv::ThirdRight, 1.0, s3),
+            ]
+        });
+        let right = (i < n - 1).then(|| {
+            [
+                (2 * i, i, Deriv::FourthLeft, -1.0, s4),
+                (2 * i + 1, i, Deriv::ThirdLeft, -1.0, s3),
+            ]
+        });
+        left.into_iter()
+            .flatten()
+            .chain(right.into_iter().flatten())
+    })
+}
+
+impl QuinticFit {
+    /// Assembles and factors the system for the knot `times` (at least 3, finite,
+    /// strictly increasing).
+    pub fn new(times: &[f64]) -> Result<Self, SignalError> {
+        check_series(times, times, "a quintic spline", 3)?;
+        let fit = QuinticFit {
+            t: times.to_vec(),
+            a: Vec::new(),
+            pivots: Vec::new(),
         };
-        for i in 0..n {
-            let s = scale(i);
-            let (s3, s4) = (s * s * s, s * s * s * s);
-            if i > 0 {
-                add(2 * i, i - 1, Deriv::FourthRight, 1.0, s4);
-                add(2 * i + 1, i - 1, Deriv::ThirdRight, 1.0, s3);
-            }
-            if i < n - 1 {
-                add(2 * i, i, Deriv::FourthLeft, -1.0, s4);
-                add(2 * i + 1, i, Deriv::ThirdLeft, -1.0, s3);
-            }
+        fit.factor()
+    }
+
+    fn h(&self, j: usize) -> f64 {
+        self.t[j + 1] - self.t[j]
+    }
+
+    /// The local spacing s_i of knot i: unknowns z[2i] = s_i y'_i, z[2i+1] = s_i^2 y''_i,
+    /// so that the entries are O(1) whatever the time unit.
+    fn scale(&self, i: usize) -> f64 {
+        let n = self.t.len();
+        if i == 0 {
+            self.h(0)
+        } else if i == n - 1 {
+            self.h(n - 2)
+        } else {
+            0.5 * (self.h(i - 1) + self.h(i))
         }
+    }
 
-        // Banded Gaussian elimination with partial pivoting, right side carried along.
+    fn factor(mut self) -> Result<Self, SignalError> {
+        let n = self.t.len();
+        let nn = 2 * n;
+        // Row r stores columns r-KL ..= r+KL+KU (the extra KL columns take the fill of row
+        // interchanges).
+        let mut a = vec![0.0; nn * W];
+        for (r, j, kind, sign, row_scale) in quintic_rows(n, |i| self.scale(i)) {
+            let (k, _) = kind.coefficients(self.h(j), 0.0);
+            let f = sign * row_scale;
+            let (s0, s1) = (self.scale(j), self.scale(j + 1));
+            a[band_at(r, 2 * j)] += f * k[0] / s0;
+            a[band_at(r, 2 * j + 1)] += f * k[1] / (s0 * s0);
+            a[band_at(r, 2 * j + 2)] += f * k[2] / s1;
+            a[band_at(r, 2 * j + 3)] += f * k[3] / (s1 * s1);
+        }
+        // Banded Gaussian elimination with partial pivoting.
+        let mut pivots = vec![0; nn];
         for k in 0..nn {
             let last = (k + KL).min(nn - 1);
             let cmax = (k + KL + KU).min(nn - 1);
             let mut p = k;
             for r in k + 1..=last {
-                if a[at(r, k)].abs() > a[at(p, k)].abs() {
+                if a[band_at(r, k)].abs() > a[band_at(p, k)].abs() {
                     p = r;
                 }
             }
-            let pivot = a[at(p, k)];
+            let pivot = a[band_at(p, k)];
             if pivot == 0.0 || !pivot.is_finite() {
                 return Err(SignalError::Singular);
             }
+            pivots[k] = p;
             if p != k {
                 for c in k..=cmax {
-                    a.swap(at(k, c), at(p, c));
+                    a.swap(band_at(k, c), band_at(p, c));
                 }
-                z.swap(k, p);
             }
             for r in k + 1..=last {
-                let m = a[at(r, k)] / pivot;
+                let m = a[band_at(r, k)] / pivot;
                 if m != 0.0 {
                     for c in k + 1..=cmax {
-                        a[at(r, c)] -= m * a[at(k, c)];
+                        a[band_at(r, c)] -= m * a[band_at(k, c)];
                     }
+                }
+                a[band_at(r, k)] = m;
+            }
+        }
+        self.a = a;
+        self.pivots = pivots;
+        Ok(self)
+    }
+
+    /// The spline through `values` at the fit's knots.
+    pub fn spline(&self, values: &[f64]) -> Result<QuinticSpline, SignalError> {
+        let (t, y) = (&self.t[..], values);
+        check_series(t, y, "a quintic spline", 3)?;
+        let n = t.len();
+        let nn = 2 * n;
+        let mut z = vec![0.0; nn];
+        for (r, j, kind, sign, row_scale) in quintic_rows(n, |i| self.scale(i)) {
+            let (_, cst) = kind.coefficients(self.h(j), y[j + 1] - y[j]);
+            z[r] -= sign * row_scale * cst;
+        }
+        let a = &self.a;
+        for k in 0..nn {
+            let p = self.pivots[k];
+            if p != k {
+                z.swap(k, p);
+            }
+            let last = (k + KL).min(nn - 1);
+            for r in k + 1..=last {
+                let m = a[band_at(r, k)];
+                if m != 0.0 {
                     z[r] -= m * z[k];
                 }
-                a[at(r, k)] = 0.0;
             }
         }
         for k in (0..nn).rev() {
             let cmax = (k + KL + KU).min(nn - 1);
             let mut s = z[k];
             for c in k + 1..=cmax {
-                s -= a[at(k, c)] * z[c];
+                s -= a[band_at(k, c)] * z[c];
             }
-            z[k] = s / a[at(k, k)];
+            z[k] = s / a[band_at(k, k)];
         }
         if z.iter().any(|v| !v.is_finite()) {
             return Err(SignalError::Singular);
         }
-
         let mut d1 = Vec::with_capacity(n);
         let mut d2 = Vec::with_capacity(n);
         for i in 0..n {
-            let s = scale(i);
+            let s = self.scale(i);
             d1.push(z[2 * i] / s);
             d2.push(z[2 * i + 1] / (s * s));
         }
@@ -313,6 +380,15 @@ impl QuinticSpline {
             d1,
             d2,
         })
+    }
+}
+
+impl QuinticSpline {
+    /// Fits the spline; needs at least 3 finite samples at strictly increasing times
+    /// ([`QuinticFit`] for many series on the same times).
+    pub fn new(times: &[f64], values: &[f64]) -> Result<Self, SignalError> {
+        check_series(times, values, "a quintic spline", 3)?;
+        QuinticFit::new(times)?.spline(values)
     }
 
     /// The knot times.
