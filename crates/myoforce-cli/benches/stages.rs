@@ -9,66 +9,15 @@
 //! uses the actuator forces of a full recruitment run (quadratic criterion, activations).
 
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion as Bench};
-use myoforce::drivers::{self, DriverOptions, Drivers};
-use myoforce::loads::{self, LoadTable};
+use myoforce::drivers::Drivers;
+use myoforce::loads::LoadTable;
 use myoforce::optimization::{self, Shift};
 use myoforce::recruit::RecruitSettings;
 use myoforce::{equilibrium, kinematics, muscles, reactions, reduce, Model, Workspace};
-use myoforce_io::{builtin, model_toml, motion};
-use std::path::Path;
 use std::time::{Duration, Instant};
 
-fn demo_trial() -> (Model, Drivers, LoadTable) {
-    let builder = builtin::lower_limb("HSR").expect("built-in model");
-    let model = model_toml::build(&builder, Path::new("builtin:HSR")).expect("valid model");
-    let table = builtin::demo_motion("HSR").expect("demo motion");
-    let series = motion::coordinate_series(&model, &table, true);
-    let d = drivers::prepare(&model, &series, &DriverOptions::default()).expect("drivers");
-    let l = loads::sample(&model, &d.times).expect("loads");
-    (model, d, l)
-}
-
-/// The JointReactionTutorial's gait2392 trial (92 muscles, 23 DOF, weak pelvis residuals,
-/// 0.5-1.999 s, every 10th frame), as in `trials.rs`.
-fn gait2392_trial() -> Option<(Model, Drivers, LoadTable)> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/osm-JointReactionTutorial-gait2392");
-    if !d.is_dir() {
-        println!(
-            "gait2392 stage benchmark skipped: {} is absent",
-            d.display()
-        );
-        return None;
-    }
-    let (mut builder, _, _) = myoforce_osim::load_model(
-        &d.join("subject01_simbody_adjusted_StaticOp.osim"),
-        &myoforce_osim::ConversionOptions::default(),
-    )
-    .ok()?;
-    let (actuators, _) =
-        myoforce_osim::read_actuators(&d.join("gait2392_SO_weak_Residual_Actuators.xml")).ok()?;
-    actuators.add_to(&mut builder);
-    let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
-    let (specs, _) =
-        myoforce_osim::load_external_loads(&d.join("foot_floor_loads.xml"), None, &bodies).ok()?;
-    let skeleton = builder.build().ok()?;
-    let path = d.join("subject01_walk1_Kinematics.sto");
-    let table = myoforce_io::storage::Storage::read(&path).ok()?;
-    let series = motion::coordinate_series(&skeleton, &table, motion::in_degrees(&table, &path));
-    let opts = DriverOptions {
-        from: Some(0.5),
-        to: Some(1.999),
-        step: Some(10),
-        ..Default::default()
-    };
-    let dr = drivers::prepare(&skeleton, &series, &opts).ok()?;
-    for l in specs {
-        builder.external_load(myoforce_osim::loads::resample_like_opensim(&l, &dr.times).ok()?);
-    }
-    let model = builder.build().ok()?;
-    let l = loads::sample(&model, &dr.times).ok()?;
-    Some((model, dr, l))
-}
+#[path = "../../myoforce-osim/tests/common/trials.rs"]
+mod trials;
 
 /// The stages of one frame, in pipeline order.
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -185,7 +134,7 @@ fn trial<'a>(model: &'a Model, drivers: &'a Drivers, loads: &'a LoadTable) -> Tr
 }
 
 fn bench_lower_limb(c: &mut Bench) {
-    let (model, d, l) = demo_trial();
+    let (model, d, l) = trials::lower_limb();
     let t = trial(&model, &d, &l);
     let mut group = c.benchmark_group("lower limb stage per frame");
     group.warm_up_time(Duration::from_millis(500));
@@ -195,7 +144,7 @@ fn bench_lower_limb(c: &mut Bench) {
 }
 
 fn bench_gait2392(c: &mut Bench) {
-    let Some((model, d, l)) = gait2392_trial() else {
+    let Some((model, d, l)) = trials::gait2392() else {
         return;
     };
     let t = trial(&model, &d, &l);

@@ -7,7 +7,7 @@
 //! printed at the end.
 
 use criterion::{criterion_group, criterion_main, Criterion as Bench};
-use myoforce::drivers::{self, DriverOptions};
+use myoforce::drivers;
 use myoforce::optimization::{self, Shift};
 use myoforce::recruit::{
     self, Criterion, Design, Problem, RecruitSettings, RecruitWorkspace, Scaling, Solution,
@@ -15,8 +15,9 @@ use myoforce::recruit::{
 use myoforce::{
     equilibrium, inverse_dynamics, kinematics, loads, muscles, reactions, reduce, Workspace,
 };
-use myoforce_io::{builtin, model_toml, motion};
-use std::path::Path;
+
+#[path = "../../myoforce-osim/tests/common/trials.rs"]
+mod trials;
 
 /// The seven rows of Tab 3.3.
 pub fn tab_3_3() -> Vec<(&'static str, Criterion, Design)> {
@@ -57,16 +58,6 @@ pub fn tab_3_3() -> Vec<(&'static str, Criterion, Design)> {
             Design::Activation,
         ),
     ]
-}
-
-fn demo_trial() -> (myoforce::Model, drivers::Drivers, loads::LoadTable) {
-    let builder = builtin::lower_limb("HSR").expect("built-in model");
-    let model = model_toml::build(&builder, Path::new("builtin:HSR")).expect("valid model");
-    let table = builtin::demo_motion("HSR").expect("demo motion");
-    let series = motion::coordinate_series(&model, &table, true);
-    let d = drivers::prepare(&model, &series, &DriverOptions::default()).expect("drivers");
-    let l = loads::sample(&model, &d.times).expect("loads");
-    (model, d, l)
 }
 
 /// Every frame's recruitment problem of a trial (the trial loop's mechanics, then
@@ -137,7 +128,7 @@ fn bench_recruitment(
 }
 
 fn bench_trials(c: &mut Bench) {
-    let (model, d, l) = demo_trial();
+    let (model, d, l) = trials::lower_limb();
     let mut ws = Workspace::new(&model);
     let mut group = c.benchmark_group("lower limb, 201 frames");
     group.sample_size(10);
@@ -181,47 +172,8 @@ fn bench_trials(c: &mut Bench) {
     group.finish();
 }
 
-/// The JointReactionTutorial's gait2392 trial (92 muscles, 23 DOF, weak pelvis residuals,
-/// 0.5-1.999 s, every 10th frame): the case `tools/side_by_side.py` times against OpenSim.
-fn gait2392_trial() -> Option<(myoforce::Model, drivers::Drivers, loads::LoadTable)> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/osm-JointReactionTutorial-gait2392");
-    if !d.is_dir() {
-        println!("gait2392 benchmark skipped: {} is absent", d.display());
-        return None;
-    }
-    let (mut builder, _, _) = myoforce_osim::load_model(
-        &d.join("subject01_simbody_adjusted_StaticOp.osim"),
-        &myoforce_osim::ConversionOptions::default(),
-    )
-    .ok()?;
-    let (actuators, _) =
-        myoforce_osim::read_actuators(&d.join("gait2392_SO_weak_Residual_Actuators.xml")).ok()?;
-    actuators.add_to(&mut builder);
-    let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
-    let (specs, _) =
-        myoforce_osim::load_external_loads(&d.join("foot_floor_loads.xml"), None, &bodies).ok()?;
-    let skeleton = builder.build().ok()?;
-    let path = d.join("subject01_walk1_Kinematics.sto");
-    let table = myoforce_io::storage::Storage::read(&path).ok()?;
-    let series = motion::coordinate_series(&skeleton, &table, motion::in_degrees(&table, &path));
-    let opts = DriverOptions {
-        from: Some(0.5),
-        to: Some(1.999),
-        step: Some(10),
-        ..Default::default()
-    };
-    let dr = drivers::prepare(&skeleton, &series, &opts).ok()?;
-    for l in specs {
-        builder.external_load(myoforce_osim::loads::resample_like_opensim(&l, &dr.times).ok()?);
-    }
-    let model = builder.build().ok()?;
-    let l = loads::sample(&model, &dr.times).ok()?;
-    Some((model, dr, l))
-}
-
 fn bench_gait2392(c: &mut Bench) {
-    let Some((model, d, l)) = gait2392_trial() else {
+    let Some((model, d, l)) = trials::gait2392() else {
         return;
     };
     let mut ws = Workspace::new(&model);

@@ -4,7 +4,7 @@
 //! need on top: coordinates the motion lacks held at their default values, OpenSim's
 //! coordinate filter, and loads interpolated like OpenSim's at the analysed frames.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use myoforce::drivers::{self, CoordinateSeries, DriverOptions, LowpassFilter};
 use myoforce::model::{Model, ModelBuilder};
 use myoforce_io::model_toml;
@@ -120,19 +120,10 @@ pub fn lowpass_filter(input: &ModelInput, asked: Option<LowpassFilter>) -> Lowpa
 /// value (locked ones are held by the model already). Each is named in a warning.
 pub fn complete_motion(input: &ModelInput, model: &Model, series: &mut CoordinateSeries) {
     let Some(osim) = &input.osim else { return };
-    for c in &model.coordinates {
-        if c.locked_value.is_some() || series.columns.iter().any(|(n, _)| n == &c.name) {
-            continue;
-        }
-        if let Some(oc) = osim.coordinate(&c.name) {
-            eprintln!(
-                "warning: the motion has no column '{}': held at its default value {} (as OpenSim does)",
-                c.name, oc.default_value
-            );
-            series
-                .columns
-                .push((c.name.clone(), vec![oc.default_value; series.times.len()]));
-        }
+    for (name, value) in myoforce_osim::trial::hold_missing_coordinates(osim, model, series) {
+        eprintln!(
+            "warning: the motion has no column '{name}': held at its default value {value} (as OpenSim does)"
+        );
     }
 }
 
@@ -153,12 +144,7 @@ pub fn with_opensim_loads_at_frames(
         Err(_) => return Ok(model), // the job reports the motion's error itself
     };
     let mut b = input.builder.clone();
-    for l in b.external_loads.iter_mut() {
-        if input.opensim_loads.contains(&l.name) {
-            *l = myoforce_osim::loads::resample_like_opensim(l, &d.times)
-                .map_err(anyhow::Error::msg)
-                .with_context(|| format!("external load '{}'", l.name))?;
-        }
-    }
+    myoforce_osim::trial::resample_loads_at_frames(&mut b, &input.opensim_loads, &d.times)
+        .map_err(anyhow::Error::msg)?;
     Ok(model_toml::build(&b, &input.source)?)
 }

@@ -8,15 +8,16 @@
 //! (p = 2, p = 3, soft saturation p = 2 and 3), and the OpenSim gait2392 trial (92 muscles,
 //! 23 DOF, weak pelvis residuals) with p = 2 where ../shared/data has it.
 
-use myoforce::drivers::{self, DriverOptions, Drivers};
-use myoforce::loads::{self, LoadTable};
+use myoforce::drivers::Drivers;
+use myoforce::loads::LoadTable;
 use myoforce::optimization::{self, Shift};
 use myoforce::recruit::{Criterion, Path as RecruitPath, RecruitSettings};
 use myoforce::{Model, Workspace};
-use myoforce_io::{builtin, model_toml, motion};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::path::Path;
+
+#[path = "../../myoforce-osim/tests/common/trials.rs"]
+mod trials;
 
 struct Counting;
 
@@ -112,12 +113,7 @@ fn extra_allocations(
 
 #[test]
 fn builtin_frame_loop_allocates_nothing() {
-    let builder = builtin::lower_limb("HSR").expect("built-in model");
-    let model = model_toml::build(&builder, Path::new("builtin:HSR")).expect("valid model");
-    let table = builtin::demo_motion("HSR").expect("demo motion");
-    let series = motion::coordinate_series(&model, &table, true);
-    let d = drivers::prepare(&model, &series, &DriverOptions::default()).expect("drivers");
-    let l = loads::sample(&model, &d.times).expect("loads");
+    let (model, d, l) = trials::lower_limb();
     for criterion in [
         Criterion::Polynomial { p: 2.0 },
         Criterion::Polynomial { p: 3.0 },
@@ -130,42 +126,9 @@ fn builtin_frame_loop_allocates_nothing() {
 
 #[test]
 fn gait2392_frame_loop_allocates_nothing() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/osm-JointReactionTutorial-gait2392");
-    if !dir.is_dir() {
-        println!("skipped: {} is absent", dir.display());
+    let Some((model, d, l)) = trials::gait2392() else {
         return;
-    }
-    let (mut builder, _, _) = myoforce_osim::load_model(
-        &dir.join("subject01_simbody_adjusted_StaticOp.osim"),
-        &myoforce_osim::ConversionOptions::default(),
-    )
-    .unwrap();
-    let (actuators, _) =
-        myoforce_osim::read_actuators(&dir.join("gait2392_SO_weak_Residual_Actuators.xml"))
-            .unwrap();
-    actuators.add_to(&mut builder);
-    let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
-    let (specs, _) =
-        myoforce_osim::load_external_loads(&dir.join("foot_floor_loads.xml"), None, &bodies)
-            .unwrap();
-    let skeleton = builder.build().unwrap();
-    let path = dir.join("subject01_walk1_Kinematics.sto");
-    let table = myoforce_io::storage::Storage::read(&path).unwrap();
-    let series = motion::coordinate_series(&skeleton, &table, motion::in_degrees(&table, &path));
-    let opts = DriverOptions {
-        from: Some(0.5),
-        to: Some(1.999),
-        step: Some(10),
-        ..Default::default()
     };
-    let d = drivers::prepare(&skeleton, &series, &opts).unwrap();
-    for spec in specs {
-        builder
-            .external_load(myoforce_osim::loads::resample_like_opensim(&spec, &d.times).unwrap());
-    }
-    let model = builder.build().unwrap();
-    let l = loads::sample(&model, &d.times).unwrap();
     assert_eq!(
         extra_allocations(&model, &d, &l, Criterion::Polynomial { p: 2.0 }, 60),
         0

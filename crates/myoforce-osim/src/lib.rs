@@ -8,7 +8,8 @@
 //! CoordinateActuators, PointActuators and TorqueActuators, as Static Optimization's
 //! `force_set_files`, into the engine's reserves) and the few fields of tool setup files
 //! (`InverseDynamicsTool`, `AnalyzeTool`) that say which model, motion, loads, time range and
-//! filter a run used. It has two layers:
+//! filter a run used; [`trial`] assembles a trial's files into what the frame loop needs. It
+//! has two layers:
 //!
 //! 1. [`read`]: the XML into a typed tree of OpenSim's own concepts ([`tree`]): bodies, joints
 //!    (Weld, Pin, Slider, Universal, Ball, Gimbal, Free, Planar, Custom with its
@@ -41,6 +42,7 @@ pub mod loads;
 pub mod read;
 pub mod setup;
 pub mod tree;
+pub mod trial;
 pub mod wrap;
 pub mod xml;
 
@@ -48,6 +50,7 @@ pub use actuators::{read_actuators, ActuatorFile};
 pub use convert::{convert, ConversionOptions, ConversionReport, Unconverted};
 pub use loads::{load_external_loads, read_external_loads, ExternalLoadsFile, LoadsReport};
 pub use setup::{read_tool_setup, ToolSetup};
+pub use trial::{load_trial, Trial, TrialFiles};
 
 pub use read::{parse_model, read_model};
 pub use tree::OsimModel;
@@ -81,6 +84,9 @@ pub enum OsimError {
     },
     #[error("{0}")]
     Storage(String),
+    /// a motion or external loads that cannot drive the model over the analysed frames
+    #[error("{path}: {problem}")]
+    Trial { path: PathBuf, problem: String },
     #[error("{path}: {error}")]
     Model {
         path: PathBuf,

@@ -6,15 +6,14 @@
 //! frame and 0.002 in the median; hip, knee and ankle reactions on the child, in ground, within
 //! 2 % of the trial's peak at every frame.
 
-use myoforce::drivers::{self, DriverOptions};
 use myoforce::optimization::{self, Shift, Status};
 use myoforce::recruit::RecruitSettings;
-use myoforce::{loads, Workspace};
-use myoforce_io::{motion, storage::Storage};
-use myoforce_osim::loads::resample_like_opensim;
-use myoforce_osim::{load_external_loads, load_model, read_actuators, ConversionOptions};
+use myoforce::Workspace;
+use myoforce_io::storage::Storage;
 
 mod common;
+#[path = "common/trials.rs"]
+mod trials;
 
 const SAME_TIME: f64 = 1e-5;
 
@@ -26,35 +25,7 @@ fn gait2392_static_optimization_and_joint_reactions_match_opensim() {
         return;
     };
     let refs = refs.parent().unwrap().to_path_buf();
-    let data = root.join("osm-JointReactionTutorial-gait2392");
-    let (mut builder, _, _) = load_model(
-        &data.join("subject01_simbody_adjusted_StaticOp.osim"),
-        &ConversionOptions::default(),
-    )
-    .unwrap();
-    let (actuators, _) =
-        read_actuators(&data.join("gait2392_SO_weak_Residual_Actuators.xml")).unwrap();
-    actuators.add_to(&mut builder);
-    let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
-    let (specs, _) =
-        load_external_loads(&data.join("foot_floor_loads.xml"), None, &bodies).unwrap();
-    let skeleton = builder.build().unwrap();
-    let motion_path = data.join("subject01_walk1_Kinematics.sto");
-    let table = Storage::read(&motion_path).unwrap();
-    let series =
-        motion::coordinate_series(&skeleton, &table, motion::in_degrees(&table, &motion_path));
-    let opts = DriverOptions {
-        from: Some(0.5),
-        to: Some(1.999),
-        step: Some(10),
-        ..Default::default()
-    };
-    let d = drivers::prepare(&skeleton, &series, &opts).unwrap();
-    for l in specs {
-        builder.external_load(resample_like_opensim(&l, &d.times).unwrap());
-    }
-    let model = builder.build().unwrap();
-    let lt = loads::sample(&model, &d.times).unwrap();
+    let (model, d, lt) = trials::gait2392_in(&root);
     let mut ws = Workspace::new(&model);
     let res = optimization::run(
         &model,

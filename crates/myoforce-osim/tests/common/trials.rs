@@ -1,13 +1,15 @@
-//! The trials the mechanics tests run: the built-in lower limb over its demo gait cycle, and
-//! the JointReactionTutorial's gait2392 Static Optimization trial (92 muscles, 23 DOF, weak
-//! pelvis residuals, 0.5-1.999 s, every 10th frame: the case `tools/side_by_side.py` times
-//! against OpenSim), `None` with a message where ../shared/data is absent.
+//! The trials the mechanics tests and the benchmarks run: the built-in lower limb over its demo
+//! gait cycle, and the JointReactionTutorial's gait2392 Static Optimization trial (92 muscles,
+//! 23 DOF, weak pelvis residuals, 0.5-1.999 s, every 10th frame, no filter: the case
+//! `tools/side_by_side.py` times against OpenSim), `None` with a message where ../shared/data
+//! is absent.
 #![allow(dead_code)]
 
 use myoforce::drivers::{self, DriverOptions, Drivers};
 use myoforce::loads::{self, LoadTable};
 use myoforce::Model;
 use myoforce_io::{builtin, model_toml, motion};
+use myoforce_osim::{load_trial, TrialFiles};
 use std::path::Path;
 
 pub fn lower_limb() -> (Model, Drivers, LoadTable) {
@@ -20,42 +22,42 @@ pub fn lower_limb() -> (Model, Drivers, LoadTable) {
     (model, d, l)
 }
 
+/// The gait2392 trial from ../shared/data, `None` (with a printed message) where it is absent.
 pub fn gait2392() -> Option<(Model, Drivers, LoadTable)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/osm-JointReactionTutorial-gait2392");
-    if !dir.is_dir() {
-        println!("SKIPPED: {} is absent", dir.display());
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data");
+    if !root.join(GAIT2392).is_dir() {
+        println!("SKIPPED: {} is absent", root.join(GAIT2392).display());
         return None;
     }
-    let (mut builder, _, _) = myoforce_osim::load_model(
-        &dir.join("subject01_simbody_adjusted_StaticOp.osim"),
-        &myoforce_osim::ConversionOptions::default(),
+    Some(gait2392_in(&root))
+}
+
+/// The folder of the gait2392 trial in the shared data folder.
+pub const GAIT2392: &str = "osm-JointReactionTutorial-gait2392";
+
+/// The gait2392 trial from the shared data folder `root`.
+pub fn gait2392_in(root: &Path) -> (Model, Drivers, LoadTable) {
+    let dir = root.join(GAIT2392);
+    let trial = load_trial(
+        &TrialFiles {
+            model: &dir.join("subject01_simbody_adjusted_StaticOp.osim"),
+            motion: &dir.join("subject01_walk1_Kinematics.sto"),
+            external_loads: Some(&dir.join("foot_floor_loads.xml")),
+            actuators: &[&dir.join("gait2392_SO_weak_Residual_Actuators.xml")],
+        },
+        &DriverOptions {
+            from: Some(0.5),
+            to: Some(1.999),
+            step: Some(10),
+            ..Default::default()
+        },
     )
-    .unwrap();
-    let (actuators, _) =
-        myoforce_osim::read_actuators(&dir.join("gait2392_SO_weak_Residual_Actuators.xml"))
-            .unwrap();
-    actuators.add_to(&mut builder);
-    let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
-    let (specs, _) =
-        myoforce_osim::load_external_loads(&dir.join("foot_floor_loads.xml"), None, &bodies)
-            .unwrap();
-    let skeleton = builder.build().unwrap();
-    let path = dir.join("subject01_walk1_Kinematics.sto");
-    let table = myoforce_io::storage::Storage::read(&path).unwrap();
-    let series = motion::coordinate_series(&skeleton, &table, motion::in_degrees(&table, &path));
-    let opts = DriverOptions {
-        from: Some(0.5),
-        to: Some(1.999),
-        step: Some(10),
-        ..Default::default()
-    };
-    let d = drivers::prepare(&skeleton, &series, &opts).unwrap();
-    for l in specs {
-        builder.external_load(myoforce_osim::loads::resample_like_opensim(&l, &d.times).unwrap());
-    }
-    let model = builder.build().unwrap();
-    assert_eq!(model.muscles.len(), 92);
-    let l = loads::sample(&model, &d.times).unwrap();
-    Some((model, d, l))
+    .unwrap_or_else(|e| panic!("gait2392 trial: {e}"));
+    assert_eq!(trial.model.muscles.len(), 92);
+    assert!(
+        trial.held_coordinates.is_empty(),
+        "{:?}",
+        trial.held_coordinates
+    );
+    (trial.model, trial.drivers, trial.loads)
 }
