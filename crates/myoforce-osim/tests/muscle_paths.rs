@@ -6,9 +6,7 @@
 //! is tested in muscle_wrapping.rs and path_sweeps.rs); skipped, with a message, where they or
 //! `../shared/data` are absent.
 
-use myoforce::{kinematics, muscles, Workspace};
-use myoforce_io::storage::Storage;
-use myoforce_osim::{load_model, ConversionOptions};
+use myoforce::muscles;
 
 mod common;
 
@@ -17,33 +15,20 @@ const TOLERANCE: f64 = 1e-6;
 
 #[test]
 fn gait2392_path_lengths_and_moment_arms_match_opensim() {
-    let Some((root, path)) = common::data_and_reference("gait2392_muscle_paths_opensim4.6.sto")
-    else {
+    let Some(case) = common::paths::path_case(
+        "gait2392_muscle_paths_opensim4.6.sto",
+        "osm-Gait2392-pipeline/OutputReference/subject01_simbody.osim",
+    ) else {
         return;
     };
-    let reference = Storage::read(&path).unwrap();
-    let osim = root.join("osm-Gait2392-pipeline/OutputReference/subject01_simbody.osim");
-    let (builder, _, _) = load_model(&osim, &ConversionOptions::default()).unwrap();
-    let model = builder.build().unwrap();
-    let mut ws = Workspace::new(&model);
-    let mut arms = vec![0.0; model.n_actuators()];
-    let muscle_names: Vec<String> = reference
-        .labels
-        .iter()
-        .filter_map(|l| l.strip_suffix("_length").map(str::to_string))
-        .collect();
+    let (model, reference, muscle_names) = (&case.model, &case.reference, &case.muscle_names);
+    let (mut ws, mut arms) = case.workspace();
     assert!(muscle_names.len() >= 6);
     let (mut worst_length, mut worst_arm) = (0.0f64, 0.0f64);
     let mut compared = 0;
     for row in 0..reference.times.len() {
-        for (c, coord) in model.coordinates.iter().enumerate() {
-            ws.q[c] = reference.column(&coord.name).map_or(0.0, |v| v[row]);
-            ws.qd[c] = 0.0;
-            ws.qdd[c] = 0.0;
-        }
-        kinematics::analyse(&model, &mut ws).unwrap();
-        muscles::columns(&model, &mut ws);
-        for name in &muscle_names {
+        case.pose(&mut ws, row);
+        for name in muscle_names {
             let m = model
                 .muscles
                 .iter()

@@ -21,21 +21,14 @@ const TOLERANCE: f64 = 1e-4;
 
 #[test]
 fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
-    let Some((root, path)) = common::data_and_reference("rajagopal2016_wrapping_opensim4.6.sto")
-    else {
+    let Some(case) = common::paths::path_case(
+        "rajagopal2016_wrapping_opensim4.6.sto",
+        "osm-Models/Rajagopal/Rajagopal2016.osim",
+    ) else {
         return;
     };
-    let reference = Storage::read(&path).unwrap();
-    let osim = root.join("osm-Models/Rajagopal/Rajagopal2016.osim");
-    let (builder, _, _) = load_model(&osim, &ConversionOptions::default()).unwrap();
-    let model = builder.build().unwrap();
-    let mut ws = Workspace::new(&model);
-    let mut arms = vec![0.0; model.n_actuators()];
-    let muscle_names: Vec<String> = reference
-        .labels
-        .iter()
-        .filter_map(|l| l.strip_suffix("_length").map(str::to_string))
-        .collect();
+    let (model, reference, muscle_names) = (&case.model, &case.reference, &case.muscle_names);
+    let (mut ws, mut arms) = case.workspace();
     assert!(muscle_names.len() >= 15, "{muscle_names:?}");
     let index = |name: &str| {
         let m = model
@@ -55,14 +48,8 @@ fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
         .collect();
     let mut compared = 0;
     for row in 0..reference.times.len() {
-        for (c, coord) in model.coordinates.iter().enumerate() {
-            ws.q[c] = reference.column(&coord.name).map_or(0.0, |v| v[row]);
-            ws.qd[c] = 0.0;
-            ws.qdd[c] = 0.0;
-        }
-        kinematics::analyse(&model, &mut ws).unwrap();
-        muscles::columns(&model, &mut ws);
-        for name in &muscle_names {
+        case.pose(&mut ws, row);
+        for name in muscle_names {
             let m = index(name);
             let want = reference.column(&format!("{name}_length")).unwrap()[row];
             let err = (ws.muscle_length[m] - want).abs();

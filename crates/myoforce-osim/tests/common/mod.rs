@@ -4,6 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
+pub mod paths;
+
 /// The shared data folder and OpenSim's result `name`, or `None` (with a printed message
 /// saying what is missing) where either is absent.
 pub fn data_and_reference(name: &str) -> Option<(PathBuf, PathBuf)> {
