@@ -7,74 +7,22 @@
 //! converge from a perturbed previous y.
 
 use myoforce::recruit::{self, Criterion, Problem, Solution};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-#[derive(Debug, Clone)]
-struct Case {
-    n_dof: usize,
-    n_act: usize,
-    a: Vec<f64>,
-    frac: Vec<f64>,
-    upper: Vec<f64>,
-    cap: Vec<f64>,
-    symmetric: bool,
-    shift: f64,
-    perturb: Vec<f64>,
-}
+#[path = "common/random_problems.rs"]
+mod random_problems;
+use random_problems::{case_problem, runner, Case};
 
 fn case_strategy() -> impl Strategy<Value = Case> {
-    (2usize..=6, 10usize..=40).prop_flat_map(|(m, n)| {
-        (
-            (Just(m), Just(n)),
-            prop::collection::vec(-1.0..1.0f64, m * n),
-            prop::collection::vec(0.05..0.95f64, n),
-            prop::collection::vec(0.3..1.0f64, n),
-            prop::collection::vec(0.5..=1.0f64, n),
-            any::<bool>(),
-            0.05..0.4f64,
-            prop::collection::vec(-1.0..1.0f64, m),
-        )
-            .prop_map(
-                |((n_dof, n_act), a, frac, upper, cap, symmetric, shift, perturb)| Case {
-                    n_dof,
-                    n_act,
-                    a,
-                    frac,
-                    upper,
-                    cap,
-                    symmetric,
-                    shift,
-                    perturb,
-                },
-            )
-    })
-}
-
-fn case_problem(c: &Case, xs: f64) -> Problem {
-    let (m, n) = (c.n_dof, c.n_act);
-    let mut p = Problem::new(m, n, n);
-    p.a = DMatrix::from_fn(m, n, |i, j| c.a[i * n + j]);
-    for i in 0..n {
-        if c.symmetric {
-            p.lower[i] = -1.0;
-            p.upper[i] = 1.0;
-            p.alpha[i] = 0.5 * c.cap[i];
-            p.beta[i] = -p.alpha[i] + xs * c.cap[i];
-            p.u[i] = -1.0;
-        } else {
-            p.lower[i] = 0.0;
-            p.upper[i] = c.upper[i];
-            p.alpha[i] = c.cap[i] / c.upper[i];
-            p.beta[i] = xs * c.cap[i];
-        }
-    }
-    let z0: Vec<f64> = (0..n)
-        .map(|i| p.lower[i] + c.frac[i] * (p.upper[i] - p.lower[i]))
-        .collect();
-    p.b = &p.a * DVector::from_column_slice(&z0);
-    p
+    random_problems::case_strategy(
+        (2usize..=6, 10usize..=40)
+            .prop_map(|(m, n)| (m, n, 0))
+            .boxed(),
+        (0.05..0.4f64).boxed(),
+        // a start y perturbed per degree of freedom
+        Some(|m, _| m),
+    )
 }
 
 /// Largest KKT residual: stationarity relative to its terms, A z = b relative to
@@ -106,7 +54,7 @@ fn kkt(crit: &Criterion, p: &Problem, s: &Solution) -> f64 {
 fn check(c: &Case, exps: &[f64], compare: bool) -> Result<f64, TestCaseError> {
     let mut worst = 0.0f64;
     for xs in [0.0, c.shift] {
-        let p = case_problem(c, xs);
+        let (p, _) = case_problem(c, xs, 1.0);
         for &e in exps {
             let crit = Criterion::Polynomial { p: e };
             let cold = recruit::dual::solve(&p, e, None);
@@ -167,20 +115,10 @@ fn check(c: &Case, exps: &[f64], compare: bool) -> Result<f64, TestCaseError> {
     Ok(worst)
 }
 
-fn runner(seed: &[u8; 32], cases: u32) -> TestRunner {
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        max_shrink_iters: 0,
-        ..Config::default()
-    };
-    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, seed))
-}
-
 #[test]
 fn dual_agrees_with_interior_point() {
     let worst = std::cell::Cell::new(0.0f64);
-    runner(b"myoforce dual newton p = 2 and 3", 64)
+    runner(b"myoforce dual newton p = 2 and 3", 64, 0)
         .run(&case_strategy(), |c| {
             worst.set(worst.get().max(check(&c, &[2.0, 3.0], true)?));
             Ok(())
@@ -195,7 +133,7 @@ fn dual_agrees_with_interior_point() {
 #[test]
 fn dual_converges_for_other_exponents() {
     let worst = std::cell::Cell::new(0.0f64);
-    runner(b"myoforce dual newton other power", 32)
+    runner(b"myoforce dual newton other power", 32, 0)
         .run(&case_strategy(), |c| {
             worst.set(worst.get().max(check(&c, &[1.5, 4.0, 6.0], false)?));
             Ok(())

@@ -38,10 +38,13 @@ use myoforce::muscle::MuscleSpec;
 use myoforce::optimization::{self, RecruitmentResults, Shift, Status};
 use myoforce::recruit::{self, Criterion, Design, Problem, RecruitSettings, Scaling, Solution};
 use myoforce::{equilibrium, kinematics, muscles, reduce, Model, Workspace};
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DVector, Vector3};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::time::Instant;
+
+#[path = "common/random_problems.rs"]
+mod random_problems;
+use random_problems::{case_problem, runner, Case};
 
 // ---------------------------------------------------------------------------------------------
 // The elbow (Fig 2.4, 2.7): the forearm on a revolute joint to ground (the upper arm).
@@ -852,74 +855,14 @@ fn kkt_sign_convention_is_not_vacuous() {
 // Random reduced problems (proptest, deterministic).
 // ---------------------------------------------------------------------------------------------
 
-#[derive(Debug, Clone)]
-struct Case {
-    n_dof: usize,
-    n_act: usize,
-    a: Vec<f64>,
-    /// the interior point z0 that defines b, as fractions of each range
-    frac: Vec<f64>,
-    /// upper bound of each variable (lower 0), or [-1, 1] when symmetric
-    upper: Vec<f64>,
-    /// largest criterion argument alpha_i (upper_i - lower_i), <= 1
-    cap: Vec<f64>,
-    symmetric: bool,
-    shift: f64,
-}
-
 fn case_strategy() -> impl Strategy<Value = Case> {
-    (2usize..=6, 10usize..=40).prop_flat_map(|(m, n)| {
-        (
-            Just(m),
-            Just(n),
-            prop::collection::vec(-1.0..1.0f64, m * n),
-            prop::collection::vec(0.05..0.95f64, n),
-            prop::collection::vec(0.3..1.0f64, n),
-            prop::collection::vec(0.5..=1.0f64, n),
-            any::<bool>(),
-            prop_oneof![Just(0.0), 0.05..0.4f64],
-        )
-            .prop_map(
-                |(n_dof, n_act, a, frac, upper, cap, symmetric, shift)| Case {
-                    n_dof,
-                    n_act,
-                    a,
-                    frac,
-                    upper,
-                    cap,
-                    symmetric,
-                    shift,
-                },
-            )
-    })
-}
-
-/// The problem of a case, with the shift `xs` (the criterion argument
-/// x_i = alpha_i z_i - beta_i runs over [-xs cap_i, (1 - xs) cap_i]), and its interior point.
-fn case_problem(c: &Case, xs: f64) -> (Problem, Vec<f64>) {
-    let (m, n) = (c.n_dof, c.n_act);
-    let mut p = Problem::new(m, n, n);
-    p.a = DMatrix::from_fn(m, n, |i, j| c.a[i * n + j]);
-    for i in 0..n {
-        if c.symmetric {
-            // Tab 2.1, z in [-1, 1]: f = N (z + 1)
-            p.lower[i] = -1.0;
-            p.upper[i] = 1.0;
-            p.alpha[i] = 0.5 * c.cap[i];
-            p.beta[i] = -p.alpha[i] + xs * c.cap[i];
-            p.u[i] = -1.0;
-        } else {
-            p.lower[i] = 0.0;
-            p.upper[i] = c.upper[i];
-            p.alpha[i] = c.cap[i] / c.upper[i];
-            p.beta[i] = xs * c.cap[i];
-        }
-    }
-    let z0: Vec<f64> = (0..n)
-        .map(|i| p.lower[i] + c.frac[i] * (p.upper[i] - p.lower[i]))
-        .collect();
-    p.b = &p.a * DVector::from_column_slice(&z0);
-    (p, z0)
+    random_problems::case_strategy(
+        (2usize..=6, 10usize..=40)
+            .prop_map(|(m, n)| (m, n, 0))
+            .boxed(),
+        prop_oneof![Just(0.0), 0.05..0.4f64].boxed(),
+        None,
+    )
 }
 
 fn polished(p: &Problem, s: &Solution) -> Vec<f64> {
@@ -934,7 +877,7 @@ fn check_case(c: &Case) -> Result<(Kkt, bool), TestCaseError> {
     let mut worst = Kkt::default();
     let mut vertex_checked = false;
     for xs in [0.0, c.shift] {
-        let (p, z0) = case_problem(c, xs);
+        let (p, z0) = case_problem(c, xs, 1.0);
         let mut sols: Vec<(Criterion, Solution)> = Vec::new();
         for crit in kkt_criteria() {
             let sol = recruit::solve(&crit, &p)
@@ -1056,15 +999,7 @@ const CASES: u32 = 64;
 
 #[test]
 fn random_reduced_problems() {
-    let config = Config {
-        cases: CASES,
-        failure_persistence: None,
-        max_shrink_iters: 200,
-        ..Config::default()
-    };
-    let seed: [u8; 32] = *b"myoforce planar recruitment 2.3 ";
-    let mut runner =
-        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &seed));
+    let mut runner = runner(b"myoforce planar recruitment 2.3 ", CASES, 200);
     let worst = std::cell::Cell::new(Kkt::default());
     let vertices = std::cell::Cell::new(0);
     let start = Instant::now();

@@ -8,108 +8,22 @@
 //! warm start from the basis of a perturbed problem, degenerate and infeasible problems.
 
 use myoforce::recruit::{self, minmax, simplex, Criterion, Problem, RecruitError, Solution};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+#[path = "common/random_problems.rs"]
+mod random_problems;
+use random_problems::{case_problem, runner, Case};
 
 const LINEAR: Criterion = Criterion::Polynomial { p: 1.0 };
 
-#[derive(Clone)]
-struct Case {
-    n_dof: usize,
-    n_act: usize,
-    n_reserves: usize,
-    a: Vec<f64>,
-    frac: Vec<f64>,
-    upper: Vec<f64>,
-    cap: Vec<f64>,
-    symmetric: bool,
-    shift: f64,
-    perturb: Vec<f64>,
-}
-
-impl std::fmt::Debug for Case {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "Case {{ n_dof: {}, n_act: {}, n_reserves: {}, symmetric: {}, shift: {} }}",
-            self.n_dof, self.n_act, self.n_reserves, self.symmetric, self.shift
-        )
-    }
-}
-
 fn case_strategy() -> impl Strategy<Value = Case> {
-    (2usize..=8, 10usize..=60, 0usize..=2).prop_flat_map(|(m, n, r)| {
-        (
-            (Just(m), Just(n), Just(r)),
-            prop::collection::vec(-1.0..1.0f64, m * n),
-            prop::collection::vec(0.05..0.95f64, n),
-            prop::collection::vec(0.3..1.0f64, n),
-            prop::collection::vec(0.5..=1.0f64, n),
-            any::<bool>(),
-            0.05..0.4f64,
-            prop::collection::vec(-1.0..1.0f64, m * n + m),
-        )
-            .prop_map(
-                |((n_dof, n_act, n_reserves), a, frac, upper, cap, symmetric, shift, perturb)| {
-                    Case {
-                        n_dof,
-                        n_act,
-                        n_reserves,
-                        a,
-                        frac,
-                        upper,
-                        cap,
-                        symmetric,
-                        shift,
-                        perturb,
-                    }
-                },
-            )
-    })
-}
-
-/// The problem of case `c` with shift `xs`; `load` scales b (1: from an interior point).
-fn case_problem(c: &Case, xs: f64, load: f64) -> Problem {
-    let (m, n) = (c.n_dof, c.n_act);
-    let nm = n - c.n_reserves;
-    let mut p = Problem::new(m, nm, n);
-    p.a = DMatrix::from_fn(m, n, |i, j| c.a[i * n + j]);
-    for i in 0..n {
-        if i >= nm {
-            // a reserve: unbounded control, weight 1, no shift
-            p.lower[i] = f64::NEG_INFINITY;
-            p.upper[i] = f64::INFINITY;
-            p.alpha[i] = 1.0;
-            p.beta[i] = 0.0;
-            // weak: it takes part only where the muscles are short
-            for r in 0..m {
-                p.a[(r, i)] *= 0.05;
-            }
-        } else if c.symmetric {
-            p.lower[i] = -1.0;
-            p.upper[i] = 1.0;
-            p.alpha[i] = 0.5 * c.cap[i];
-            p.beta[i] = -p.alpha[i] + xs * c.cap[i];
-            p.u[i] = -1.0;
-        } else {
-            p.lower[i] = 0.0;
-            p.upper[i] = c.upper[i];
-            p.alpha[i] = c.cap[i] / c.upper[i];
-            p.beta[i] = xs * c.cap[i];
-        }
-    }
-    let z0: Vec<f64> = (0..n)
-        .map(|i| {
-            if i >= nm {
-                0.0
-            } else {
-                p.lower[i] + c.frac[i] * (p.upper[i] - p.lower[i])
-            }
-        })
-        .collect();
-    p.b = &p.a * DVector::from_column_slice(&z0) * load;
-    p
+    random_problems::case_strategy(
+        (2usize..=8, 10usize..=60, 0usize..=2).boxed(),
+        (0.05..0.4f64).boxed(),
+        // A and b perturbed entry by entry
+        Some(|m, n| m * n + m),
+    )
 }
 
 /// The same problem with A and b changed by up to 2 % (the next frame).
@@ -201,16 +115,6 @@ fn provably_unique(p: &Problem, s: &Solution) -> bool {
     })
 }
 
-fn runner(seed: &[u8; 32], cases: u32) -> TestRunner {
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        max_shrink_iters: 0,
-        ..Config::default()
-    };
-    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, seed))
-}
-
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(1e-300)
 }
@@ -228,7 +132,7 @@ struct Tally {
 /// point as the interior-point path where unique, and the same from a perturbed basis.
 fn check_linear(c: &Case, t: &mut Tally) -> Result<(), TestCaseError> {
     for xs in [0.0, c.shift] {
-        let p = case_problem(c, xs, 1.0);
+        let p = case_problem(c, xs, 1.0).0;
         let lp = simplex::linear(&p, None);
         prop_assert!(lp.is_some(), "simplex gave no verified optimum, xs = {xs}");
         let lp = lp
@@ -304,7 +208,7 @@ fn check_linear(c: &Case, t: &mut Tally) -> Result<(), TestCaseError> {
 #[test]
 fn linear_agrees_with_interior_point() {
     let tally = std::cell::RefCell::new(Tally::default());
-    runner(b"myoforce simplex, linear criter.", 96)
+    runner(b"myoforce simplex, linear criter.", 96, 0)
         .run(&case_strategy(), |c| {
             check_linear(&c, &mut tally.borrow_mut())
         })
@@ -330,10 +234,10 @@ fn linear_agrees_with_interior_point() {
 fn linear_degenerate_problems() {
     let worst = std::cell::Cell::new(0.0f64);
     let checked = std::cell::Cell::new(0);
-    runner(b"myoforce simplex, degenerate p=1", 48)
+    runner(b"myoforce simplex, degenerate p=1", 48, 0)
         .run(&case_strategy(), |c| {
             for variant in 0..3 {
-                let mut p = case_problem(&c, 0.0, 1.0);
+                let mut p = case_problem(&c, 0.0, 1.0).0;
                 let (m, n) = (c.n_dof, c.n_act);
                 let nm = p.n_muscles;
                 match variant {
@@ -419,11 +323,11 @@ fn linear_degenerate_problems() {
 /// A load beyond the muscles' capacity (no reserves) is infeasible, by proof.
 #[test]
 fn linear_infeasible_is_reported() {
-    runner(b"myoforce simplex, infeasible p=1", 32)
+    runner(b"myoforce simplex, infeasible p=1", 32, 0)
         .run(&case_strategy(), |mut c| {
             c.n_reserves = 0;
             // b = 1e3 times a feasible load: every |z_i| would have to be ~1e3 times larger
-            let p = case_problem(&c, 0.0, 1e3);
+            let p = case_problem(&c, 0.0, 1e3).0;
             let r = simplex::linear(&p, None);
             prop_assert!(
                 matches!(r, Some(Err(RecruitError::Infeasible))),
@@ -460,10 +364,10 @@ fn minmax_agrees_with_interior_point() {
     let worst_obj = std::cell::Cell::new(0.0f64);
     let worst_x = std::cell::Cell::new(0.0f64);
     let n = std::cell::Cell::new(0);
-    runner(b"myoforce simplex, min/max steps.", 48)
+    runner(b"myoforce simplex, min/max steps.", 48, 0)
         .run(&case_strategy(), |c| {
             for (xs, eps) in [(0.0, 1e-3), (c.shift, 1e-3), (0.0, 0.0)] {
-                let p = case_problem(&c, xs, 1.0);
+                let p = case_problem(&c, xs, 1.0).0;
                 let ip = minmax::solve(&p, eps).map_err(|e| TestCaseError::fail(e.to_string()))?;
                 let sx = minmax::solve_simplex(&p, eps, None)
                     .map_err(|e| TestCaseError::fail(e.to_string()))?;
@@ -521,10 +425,10 @@ fn minmax_agrees_with_interior_point() {
 /// An infeasible load is reported as such by the simplex min/max.
 #[test]
 fn minmax_infeasible_is_reported() {
-    runner(b"myoforce simplex, infeasible m/m", 24)
+    runner(b"myoforce simplex, infeasible m/m", 24, 0)
         .run(&case_strategy(), |mut c| {
             c.n_reserves = 0;
-            let p = case_problem(&c, 0.0, 1e3);
+            let p = case_problem(&c, 0.0, 1e3).0;
             let r = minmax::solve_simplex(&p, 1e-3, None);
             prop_assert!(
                 matches!(r, Err(RecruitError::Infeasible)),
