@@ -16,17 +16,10 @@ use myoforce_osim::loads::{external_load_specs, parse_external_loads, resample_l
 use myoforce_osim::{convert, parse_model, ConversionOptions};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn data_root() -> Option<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data");
-    if root.is_dir() {
-        Some(root)
-    } else {
-        println!("SKIPPED: {} is absent", root.display());
-        None
-    }
-}
+mod common;
+use common::data_root;
 
 fn read(root: &Path, rel: &str) -> Option<String> {
     match std::fs::read_to_string(root.join(rel)) {
@@ -167,19 +160,19 @@ fn names(msg: &str, file: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-#[test]
-fn mutated_osim_models_never_panic() {
-    let Some(root) = data_root() else { return };
-    let files: Vec<(String, String)> = [
-        "osc-Analyze-tests/SinglePin.osim",
-        "osc-Analyze-tests/DoublePendulum3D.osim",
-        "osc-Analyze-tests/arm26.osim",
-        "osc-Analyze-tests/subject01_adjusted_spring.osim",
-        "osm-Gait10dof18musc/gait10dof18musc.osim",
-    ]
-    .iter()
-    .filter_map(|r| read(&root, r).map(|t| (r.to_string(), t)))
-    .collect();
+/// Runs `check` on random mutations of those of the files `rels` under `root` that can be
+/// read (each first passed through `prepare`): `check` gets the mutated text and the name it
+/// is read under, `mutated/<rel>`.
+fn check_mutations(
+    root: &Path,
+    rels: &[&str],
+    prepare: fn(String) -> String,
+    check: impl Fn(&str, &str) -> Result<(), TestCaseError>,
+) {
+    let files: Vec<(String, String)> = rels
+        .iter()
+        .filter_map(|r| read(root, r).map(|t| (r.to_string(), prepare(t))))
+        .collect();
     if files.is_empty() {
         return;
     }
@@ -187,52 +180,65 @@ fn mutated_osim_models_never_panic() {
         .run(&edits(), |(which, edits)| {
             let (rel, text) = &files[which % files.len()];
             let text = mutate(text, &edits);
-            let name = format!("mutated/{rel}");
-            match parse_model(&text, Path::new(&name)) {
-                Err(e) => names(&e.to_string(), &name)?,
+            check(&text, &format!("mutated/{rel}"))
+        })
+        .unwrap();
+}
+
+#[test]
+fn mutated_osim_models_never_panic() {
+    let Some(root) = data_root() else { return };
+    let files = [
+        "osc-Analyze-tests/SinglePin.osim",
+        "osc-Analyze-tests/DoublePendulum3D.osim",
+        "osc-Analyze-tests/arm26.osim",
+        "osc-Analyze-tests/subject01_adjusted_spring.osim",
+        "osm-Gait10dof18musc/gait10dof18musc.osim",
+    ];
+    check_mutations(
+        &root,
+        &files,
+        |t| t,
+        |text, name| {
+            match parse_model(text, Path::new(name)) {
+                Err(e) => names(&e.to_string(), name)?,
                 Ok(tree) => match convert(&tree, &ConversionOptions::default()) {
-                    Err(e) => names(&e.to_string(), &name)?,
+                    Err(e) => names(&e.to_string(), name)?,
                     Ok((builder, _)) => {
                         let _ = builder.build();
                     }
                 },
             }
             Ok(())
-        })
-        .unwrap();
+        },
+    );
 }
 
 #[test]
 fn mutated_storage_files_never_panic() {
     let Some(root) = data_root() else { return };
-    let files: Vec<(String, String)> = [
+    let files = [
         "osc-Analyze-tests/subject01_walk1_grf.mot",
         "osc-Analyze-tests/arm26_InverseKinematics.mot",
         "osc-Analyze-tests/std_arm26_StaticOptimization_force.sto",
         "osc-Analyze-tests/SinglePin_states_degrees.mot",
-    ]
-    .iter()
-    .filter_map(|r| read(&root, r).map(|t| (r.to_string(), head(&t, 60))))
-    .collect();
-    if files.is_empty() {
-        return;
-    }
-    runner()
-        .run(&edits(), |(which, edits)| {
-            let (rel, text) = &files[which % files.len()];
-            let text = mutate(text, &edits);
-            let name = format!("mutated/{rel}");
-            match Storage::parse(&text, Path::new(&name)) {
+    ];
+    check_mutations(
+        &root,
+        &files,
+        |t| head(&t, 60),
+        |text, name| {
+            match Storage::parse(text, Path::new(name)) {
                 Err(e) => {
                     let msg = e.to_string();
-                    names(&msg, &name)?;
+                    names(&msg, name)?;
                     prop_assert!(msg.contains(", line "), "{msg}");
                 }
                 Ok(s) => prop_assert!(s.columns.iter().all(|c| c.len() == s.times.len())),
             }
             Ok(())
-        })
-        .unwrap();
+        },
+    );
 }
 
 #[test]
@@ -294,58 +300,49 @@ fn mutated_external_loads_never_panic() {
 #[test]
 fn mutated_actuator_files_never_panic() {
     let Some(root) = data_root() else { return };
-    let files: Vec<(String, String)> = [
+    let files = [
         "osc-Analyze-tests/gait10dof_Actuators_weak.xml",
         "osm-CMCTutorial-arm26/arm26_Reserve_Actuators.xml",
         "osm-Gait2392-pipeline/gait2392_SO_weak_Residual_Actuators.xml",
-    ]
-    .iter()
-    .filter_map(|r| read(&root, r).map(|t| (r.to_string(), t)))
-    .collect();
-    if files.is_empty() {
-        return;
-    }
-    runner()
-        .run(&edits(), |(which, edits)| {
-            let (rel, text) = &files[which % files.len()];
-            let text = mutate(text, &edits);
-            let name = format!("mutated/{rel}");
-            if let Err(e) = parse_actuators(&text, Path::new(&name)) {
-                names(&e.to_string(), &name)?;
+    ];
+    check_mutations(
+        &root,
+        &files,
+        |t| t,
+        |text, name| {
+            if let Err(e) = parse_actuators(text, Path::new(name)) {
+                names(&e.to_string(), name)?;
             }
             Ok(())
-        })
-        .unwrap();
+        },
+    );
 }
 
 #[test]
 fn mutated_toml_models_never_panic() {
     let here = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let files: Vec<(String, String)> = [
+    let files = [
         "models/lower_limb_HSR.toml",
         "models/muscles_HSR.toml",
         "crates/myoforce-io/tests/models/DoublePendulum3D.toml",
-    ]
-    .iter()
-    .filter_map(|r| read(&here, r).map(|t| (r.to_string(), t)))
-    .collect();
+    ];
     let grf = head(
         &std::fs::read_to_string(here.join("models/demo_grf_HSR.mot")).unwrap_or_default(),
         40,
     );
-    runner()
-        .run(&edits(), |(which, edits)| {
-            let (rel, text) = &files[which % files.len()];
-            let text = mutate(text, &edits);
-            let name = format!("mutated/{rel}");
+    check_mutations(
+        &here,
+        &files,
+        |t| t,
+        |text, name| {
             let data = |rel: &str| {
                 Storage::parse(&grf, Path::new(rel))
                     .map_err(myoforce_io::model_toml::ModelFileError::from)
             };
-            match myoforce_io::model_toml::parse_model(&text, Path::new(&name), &data) {
+            match myoforce_io::model_toml::parse_model(text, Path::new(name), &data) {
                 Err(e) => {
                     let msg = e.to_string();
-                    prop_assert!(msg.contains(&name) || msg.contains(".mot"), "{msg}");
+                    prop_assert!(msg.contains(name) || msg.contains(".mot"), "{msg}");
                 }
                 Ok(b) => {
                     let _ = b.build();
@@ -354,13 +351,13 @@ fn mutated_toml_models_never_panic() {
             let mut b = myoforce_io::builtin::lower_limb("HSR").unwrap();
             b.muscles.clear();
             b.reserves.clear();
-            match myoforce_io::model_toml::add_muscles(&mut b, &text, Path::new(&name)) {
-                Err(e) => names(&e.to_string(), &name)?,
+            match myoforce_io::model_toml::add_muscles(&mut b, text, Path::new(name)) {
+                Err(e) => names(&e.to_string(), name)?,
                 Ok(()) => {
                     let _ = b.build();
                 }
             }
             Ok(())
-        })
-        .unwrap();
+        },
+    );
 }
