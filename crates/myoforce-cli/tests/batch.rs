@@ -5,13 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// A folder of its own under the temp folder, emptied first.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("myoforce-batch-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{files, temp_dir, without};
 
 fn batch(manifest: &Path, jobs: usize, out: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_myoforce"))
@@ -23,44 +18,6 @@ fn batch(manifest: &Path, jobs: usize, out: &Path) -> Output {
         .arg(out)
         .output()
         .unwrap()
-}
-
-/// Every file under `dir`, relative to it, sorted.
-fn files(dir: &Path) -> Vec<PathBuf> {
-    let mut v = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                v.push(p.strip_prefix(dir).unwrap().to_path_buf());
-            }
-        }
-    }
-    v.sort();
-    v
-}
-
-/// The JSON with every `key` field set to null; how many there were.
-fn without(v: &mut serde_json::Value, key: &str) -> usize {
-    match v {
-        serde_json::Value::Object(m) => {
-            let mut n = 0;
-            for (k, x) in m.iter_mut() {
-                if k == key {
-                    *x = serde_json::Value::Null;
-                    n += 1;
-                } else {
-                    n += without(x, key);
-                }
-            }
-            n
-        }
-        serde_json::Value::Array(a) => a.iter_mut().map(|x| without(x, key)).sum(),
-        _ => 0,
-    }
 }
 
 fn json(path: &Path) -> serde_json::Value {
@@ -146,11 +103,14 @@ fn results_are_the_same_whatever_the_jobs() {
             } else {
                 "seconds"
             };
-            let n = without(&mut x, key);
-            assert_eq!(n, without(&mut y, key));
+            let n = without(&mut x, &[key]);
+            assert_eq!(n, without(&mut y, &[key]));
             assert!(n > 0, "{}: no {key}", f.display());
             // the recruitment's own time, where frames report it
-            assert_eq!(without(&mut x, "recruit_us"), without(&mut y, "recruit_us"));
+            assert_eq!(
+                without(&mut x, &["recruit_us"]),
+                without(&mut y, &["recruit_us"])
+            );
             assert_eq!(x, y, "{} differs beyond {key}", f.display());
         } else {
             assert!(

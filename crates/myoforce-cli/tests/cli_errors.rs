@@ -1,29 +1,11 @@
 //! The `myoforce` command on bad input: exit code 1, a message on stderr that names the file,
 //! no panic. And one good run of `inverse-dynamics` on a pendulum.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-const PENDULUM: &str = r#"
-name = "pendulum"
-gravity = [0.0, -9.81, 0.0]
-
-[[body]]
-name = "rod"
-mass = 1.0
-mass_center = [0.0, -0.5, 0.0]
-inertia = [0.1, 0.01, 0.1, 0.0, 0.0, 0.0]
-
-[[joint]]
-name = "pin"
-type = "revolute"
-parent = "ground"
-child = "rod"
-axis = [0.0, 0.0, 1.0]
-
-[[joint.coordinate]]
-name = "theta"
-"#;
+mod common;
+use common::{temp_dir, PENDULUM};
 
 /// The pendulum swinging: `n` rows at 100 Hz, theta in degrees.
 fn motion(n: usize) -> String {
@@ -33,14 +15,6 @@ fn motion(n: usize) -> String {
         s.push_str(&format!("{t:.2}\t{:.6}\n", 30.0 * (2.0 * t).sin()));
     }
     s
-}
-
-/// A folder of its own under the temp folder, emptied first.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("myoforce-cli-errors-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn inverse_dynamics(model: &Path, motion: &Path, out: &Path) -> Output {

@@ -11,16 +11,11 @@ use myoforce::{inverse_dynamics, loads, Workspace};
 use myoforce_io::storage::Storage;
 use myoforce_io::{builtin, model_toml, motion};
 use myoforce_osim::ConversionOptions;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-/// A folder of its own under the temp folder, emptied first.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("myoforce-convert-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::temp_dir;
 
 /// Writes the builder as `model.toml` (and its loads' data files) into `dir`, reads it back.
 fn write_and_read(builder: &ModelBuilder, dir: &Path) -> ModelBuilder {

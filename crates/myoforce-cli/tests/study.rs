@@ -7,12 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("myoforce-study-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{files, temp_dir, without};
 
 /// The built-in chapter-3 study, run once for all tests here.
 fn chapter3() -> &'static Path {
@@ -402,39 +398,6 @@ fn tables_and_summary() {
 }
 
 // ---- resuming ------------------------------------------------------------------------
-
-fn files(dir: &Path) -> Vec<PathBuf> {
-    let mut v = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                v.push(p.strip_prefix(dir).unwrap().to_path_buf());
-            }
-        }
-    }
-    v.sort();
-    v
-}
-
-fn without(v: &mut serde_json::Value, keys: &[&str]) {
-    match v {
-        serde_json::Value::Object(m) => {
-            for (k, x) in m.iter_mut() {
-                if keys.contains(&k.as_str()) {
-                    *x = serde_json::Value::Null;
-                } else {
-                    without(x, keys);
-                }
-            }
-        }
-        serde_json::Value::Array(a) => a.iter_mut().for_each(|x| without(x, keys)),
-        _ => {}
-    }
-}
 
 /// A file's content with the timing fields blanked.
 fn comparable(p: &Path) -> Vec<u8> {

@@ -14,34 +14,15 @@ use myoforce_io::motion;
 use myoforce_io::storage::{Storage, StorageError};
 use std::path::{Path, PathBuf};
 
+mod common;
+use common::{temp_dir, PENDULUM};
+
 /// Ground reaction data the resolver serves as `grf.sto`: t = 0 .. 0.5 s.
 const GRF: &str = "grf\nversion=1\ninDegrees=no\nendheader\n\
 time\tfx\tfy\tfz\tpx\tpy\tpz\n\
 0.0\t0\t100\t0\t0\t0\t0\n\
 0.25\t0\t110\t0\t0\t0\t0\n\
 0.5\t0\t120\t0\t0\t0\t0\n";
-
-/// A pendulum: one body on a revolute joint to ground. Tests append or edit lines of it.
-const PENDULUM: &str = r#"
-name = "pendulum"
-gravity = [0.0, -9.81, 0.0]
-
-[[body]]
-name = "rod"
-mass = 1.0
-mass_center = [0.0, -0.5, 0.0]
-inertia = [0.1, 0.01, 0.1, 0.0, 0.0, 0.0]
-
-[[joint]]
-name = "pin"
-type = "revolute"
-parent = "ground"
-child = "rod"
-axis = [0.0, 0.0, 1.0]
-
-[[joint.coordinate]]
-name = "theta"
-"#;
 
 /// An external load on the pendulum's rod from `grf.sto`; `{body}` and `{fy}` are replaced.
 const LOAD: &str = r#"
@@ -108,14 +89,6 @@ fn has_all(msg: &str, parts: &[&str]) {
     for p in parts {
         assert!(msg.contains(p), "'{p}' missing from the message: {msg}");
     }
-}
-
-/// A folder of its own under the temp folder, emptied first.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("myoforce-bad-input-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn pendulum() -> Model {

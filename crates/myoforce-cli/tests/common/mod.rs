@@ -1,0 +1,48 @@
+//! What the command's tests share: the pendulum and the fresh folders of the input tests, and
+//! the comparison of two result folders.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+#[path = "../../../myoforce-io/tests/common/mod.rs"]
+mod inputs;
+#[allow(unused_imports)]
+pub use inputs::{temp_dir, PENDULUM};
+
+/// Every file under `dir`, relative to it, sorted.
+pub fn files(dir: &Path) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                v.push(p.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+/// The JSON with every field named in `keys` set to null; how many there were.
+pub fn without(v: &mut serde_json::Value, keys: &[&str]) -> usize {
+    match v {
+        serde_json::Value::Object(m) => {
+            let mut n = 0;
+            for (k, x) in m.iter_mut() {
+                if keys.contains(&k.as_str()) {
+                    *x = serde_json::Value::Null;
+                    n += 1;
+                } else {
+                    n += without(x, keys);
+                }
+            }
+            n
+        }
+        serde_json::Value::Array(a) => a.iter_mut().map(|x| without(x, keys)).sum(),
+        _ => 0,
+    }
+}

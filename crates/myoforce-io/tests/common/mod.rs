@@ -1,0 +1,40 @@
+//! What the tests of bad input share, here and in the command's tests (`#[path]`): a pendulum
+//! in the TOML model format and a fresh folder per test.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+/// A pendulum: one body on a revolute joint to ground. Tests append or edit lines of it.
+pub const PENDULUM: &str = r#"
+name = "pendulum"
+gravity = [0.0, -9.81, 0.0]
+
+[[body]]
+name = "rod"
+mass = 1.0
+mass_center = [0.0, -0.5, 0.0]
+inertia = [0.1, 0.01, 0.1, 0.0, 0.0, 0.0]
+
+[[joint]]
+name = "pin"
+type = "revolute"
+parent = "ground"
+child = "rod"
+axis = [0.0, 0.0, 1.0]
+
+[[joint.coordinate]]
+name = "theta"
+"#;
+
+/// A folder of its own under the temp folder (named after the test binary and `name`),
+/// emptied first.
+pub fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "myoforce-{}-{}-{name}",
+        env!("CARGO_CRATE_NAME"),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
