@@ -14,6 +14,9 @@ use myoforce::muscle::ReserveSpec;
 use myoforce::{kinematics, muscles, reduce, ModelBuilder, Workspace};
 use nalgebra::{DVector, Vector3};
 
+mod common;
+use common::pin_z;
+
 const G: f64 = 9.80665;
 const L1: f64 = 0.4;
 const C1: f64 = 0.17;
@@ -198,17 +201,7 @@ fn a_coupler_naming_an_unknown_coordinate_is_refused() {
             .try_into()
             .unwrap(),
     });
-    b.joint(JointSpec {
-        name: "j".into(),
-        parent: GROUND.into(),
-        child: "a".into(),
-        frame_in_parent: Frame::identity(),
-        frame_in_child: Frame::identity(),
-        kind: JointKindSpec::Revolute {
-            axis: [0.0, 0.0, 1.0],
-        },
-        coordinates: vec![CoordinateSpec::new("q").balanced_by_muscles()],
-    });
+    b.joint(pin_z("j", GROUND, "a", [0.0; 3], "q"));
     b.couplers.push(CouplerSpec {
         name: "c".into(),
         dependent: "q".into(),

@@ -3,12 +3,13 @@
 //! joint angle (so dl/dq has the term of the point moving in its body).
 
 use myoforce::function::Function;
-use myoforce::model::{
-    BodySpec, CoordinateSpec, Frame, JointKindSpec, JointSpec, Model, ModelBuilder, GROUND,
-};
+use myoforce::model::{BodySpec, Model, ModelBuilder, GROUND};
 use myoforce::muscle::{ConditionSpec, MovingSpec, MuscleSpec, PathPointSpec};
-use myoforce::{kinematics, muscles, Workspace};
+use myoforce::Workspace;
 use nalgebra::Vector3;
+
+mod common;
+use common::{assert_length_and_arm, paths_at, pin_z};
 
 // the moving point on the arm: (x(q), B, 0) in the arm frame, x(q) = A0 + A1 q + A2 q^2
 const A: [f64; 3] = [0.25, 0.04, -0.03];
@@ -27,17 +28,7 @@ fn model() -> Model {
         mass_center: [0.15, 0.01, 0.0],
         inertia: [0.001, 0.01, 0.01, 0.0, 0.0, 0.0],
     });
-    b.joint(JointSpec {
-        name: "pin".into(),
-        parent: GROUND.into(),
-        child: "arm".into(),
-        frame_in_parent: Frame::identity(),
-        frame_in_child: Frame::identity(),
-        kind: JointKindSpec::Revolute {
-            axis: [0.0, 0.0, 1.0],
-        },
-        coordinates: vec![CoordinateSpec::new("q").balanced_by_muscles()],
-    });
+    b.joint(pin_z("pin", GROUND, "arm", [0.0; 3], "q"));
     let moving = PathPointSpec {
         moving: [
             Some(MovingSpec {
@@ -98,12 +89,7 @@ fn moment_arms_of_moving_and_conditional_points_match_the_closed_form() {
     let mut via_active = 0;
     for k in 0..=40 {
         let q = -1.0 + 0.06 * k as f64;
-        ws.q[0] = q;
-        ws.qd[0] = 0.7;
-        ws.qdd[0] = 0.0;
-        kinematics::analyse(&model, &mut ws).expect("regular");
-        muscles::columns(&model, &mut ws);
-        muscles::moment_arms(&mut ws, 0, &mut arms);
+        paths_at(&model, &mut ws, &mut arms, q, 0.7);
         let (p, dp) = moving_point(q);
         // straight: l = |P - O|, dl/dq = (P - O) . P' / l
         let l = (p - o).norm();
@@ -117,19 +103,8 @@ fn moment_arms_of_moving_and_conditional_points_match_the_closed_form() {
                 (l, -(p - o).dot(&dp) / l)
             },
         ];
-        for (m, (length, arm)) in expect.iter().enumerate() {
-            assert!(
-                (ws.muscle_length[m] - length).abs() < 1e-12,
-                "{} at q = {q}: length {} vs {length}",
-                model.muscles[m].name,
-                ws.muscle_length[m]
-            );
-            assert!(
-                (arms[m] - arm).abs() < 1e-12,
-                "{} at q = {q}: moment arm {} vs {arm}",
-                model.muscles[m].name,
-                arms[m]
-            );
+        for (m, &(length, arm)) in expect.iter().enumerate() {
+            assert_length_and_arm(&model, &ws, &arms, m, q, (length, arm), 1e-12);
             // and the length rate at q_dot = 0.7
             let rate = ws.actuator_columns.column(m).dot(&ws.velocity);
             assert!((rate + arm * 0.7).abs() < 1e-12, "rate {rate}");

@@ -30,10 +30,7 @@
 
 use myoforce::drivers::{self, CoordinateSeries, DriverOptions, Drivers};
 use myoforce::loads::{self, LoadTable};
-use myoforce::model::{
-    BodySpec, CoordinateSpec, ExternalLoadSpec, Frame, JointKindSpec, JointSpec, ModelBuilder,
-    GROUND,
-};
+use myoforce::model::{BodySpec, ExternalLoadSpec, ModelBuilder, GROUND};
 use myoforce::muscle::MuscleSpec;
 use myoforce::optimization::{self, RecruitmentResults, Shift, Status};
 use myoforce::recruit::{self, Criterion, Design, Problem, RecruitSettings, Scaling, Solution};
@@ -42,6 +39,8 @@ use nalgebra::{DVector, Vector3};
 use proptest::prelude::*;
 use std::time::Instant;
 
+mod common;
+use common::pin_z;
 #[path = "common/random_problems.rs"]
 mod random_problems;
 use random_problems::{case_problem, runner, Case};
@@ -145,17 +144,7 @@ fn elbow(muscles: &[(&str, PathSpec, f64)], load_times: &[f64], force_y: &[f64])
         mass_center: [0.15, 0.0, 0.0],
         inertia: [0.001, 0.012, 0.012, 0.0, 0.0, 0.0],
     });
-    b.joint(JointSpec {
-        name: "elbow".into(),
-        parent: GROUND.into(),
-        child: "forearm".into(),
-        frame_in_parent: Frame::identity(),
-        frame_in_child: Frame::identity(),
-        kind: JointKindSpec::Revolute {
-            axis: [0.0, 0.0, 1.0],
-        },
-        coordinates: vec![CoordinateSpec::new("flexion").balanced_by_muscles()],
-    });
+    b.joint(pin_z("elbow", GROUND, "forearm", [0.0; 3], "flexion"));
     for (name, path, f_max) in muscles {
         b.muscle(muscle_spec(name, path, *f_max));
     }
@@ -1132,20 +1121,7 @@ fn arm() -> Trial {
         ("wrist", "forearm", "hand", [0.25, 0.0, 0.0], "q_wrist"),
     ];
     for (name, parent, child, at, q) in joints {
-        b.joint(JointSpec {
-            name: name.into(),
-            parent: parent.into(),
-            child: child.into(),
-            frame_in_parent: Frame {
-                location_in_body: Vector3::from(at),
-                rotation_in_body: nalgebra::Matrix3::identity(),
-            },
-            frame_in_child: Frame::identity(),
-            kind: JointKindSpec::Revolute {
-                axis: [0.0, 0.0, 1.0],
-            },
-            coordinates: vec![CoordinateSpec::new(q).balanced_by_muscles()],
-        });
+        b.joint(pin_z(name, parent, child, at, q));
     }
     let m = |name: &str, path: &[(&str, [f64; 3])], f_max: f64| MuscleSpec {
         name: name.into(),

@@ -18,6 +18,9 @@ use myoforce::{kinematics, muscles, Workspace};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
+mod common;
+use common::{assert_length_and_arm, paths_at, pin_z};
+
 const R: f64 = 0.03;
 /// the arm point's height above the ground point (helix)
 const DZ: f64 = 0.05;
@@ -75,17 +78,7 @@ fn path_wrap(muscle: &str, object: &str) -> PathWrapSpec {
 fn pulley() -> Model {
     let mut b = ModelBuilder::new("pulley");
     b.body(body("arm"));
-    b.joint(JointSpec {
-        name: "pin".into(),
-        parent: GROUND.into(),
-        child: "arm".into(),
-        frame_in_parent: Frame::identity(),
-        frame_in_child: Frame::identity(),
-        kind: JointKindSpec::Revolute {
-            axis: [0.0, 0.0, 1.0],
-        },
-        coordinates: vec![CoordinateSpec::new("q").balanced_by_muscles()],
-    });
+    b.joint(pin_z("pin", GROUND, "arm", [0.0; 3], "q"));
     b.muscle(muscle(
         "helix",
         vec![
@@ -145,12 +138,7 @@ fn pulley_lengths_and_moment_arms_match_the_closed_form() {
     let mut worst_excess = 0.0f64;
     for k in 0..=60 {
         let q = -1.2 + 0.035 * k as f64;
-        ws.q[0] = q;
-        ws.qd[0] = 0.0;
-        ws.qdd[0] = 0.0;
-        kinematics::analyse(&model, &mut ws).expect("regular");
-        muscles::columns(&model, &mut ws);
-        muscles::moment_arms(&mut ws, 0, &mut arms);
+        paths_at(&model, &mut ws, &mut arms, q, 0.0);
         let arm_point = Vector3::new(0.1 * q.cos(), 0.1 * q.sin(), 0.0);
         let straight = |dz: f64| {
             let d = arm_point - Vector3::new(-0.1, 0.0, 0.0) + Vector3::new(0.0, 0.0, dz);
@@ -179,19 +167,8 @@ fn pulley_lengths_and_moment_arms_match_the_closed_form() {
         } else {
             straight(0.0)
         };
-        for (m, (l, a)) in [(1, ring), (2, sphere)] {
-            assert!(
-                (ws.muscle_length[m] - l).abs() < 1e-12,
-                "{} at q = {q}: length {} vs {l}",
-                model.muscles[m].name,
-                ws.muscle_length[m]
-            );
-            assert!(
-                (arms[m] - a).abs() < 1e-12,
-                "{} at q = {q}: moment arm {} vs {a}",
-                model.muscles[m].name,
-                arms[m]
-            );
+        for (m, expected) in [(1, ring), (2, sphere)] {
+            assert_length_and_arm(&model, &ws, &arms, m, q, expected, 1e-12);
         }
         // the helix: a path over the surface, no shorter than the geodesic; OpenSim's
         // tangent points (cross-section tangents slid onto a plane) come within 0.2 mm here

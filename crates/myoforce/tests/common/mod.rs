@@ -8,7 +8,7 @@ use myoforce::function::Function;
 use myoforce::model::{
     AxisSpec, BodySpec, CoordinateSpec, Frame, JointKindSpec, JointSpec, Model, ModelBuilder,
 };
-use myoforce::{kinematics, Workspace};
+use myoforce::{kinematics, muscles, Workspace};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 /// m/s^2, the builder's default gravity magnitude (along -y).
@@ -140,6 +140,22 @@ pub fn joint(
     }
 }
 
+/// A revolute joint about z from `parent` to `child`: the parent's frame at `at` (m, not
+/// rotated), the child's at its origin, its coordinate balanced by the muscles.
+pub fn pin_z(name: &str, parent: &str, child: &str, at: [f64; 3], coordinate: &str) -> JointSpec {
+    JointSpec {
+        name: name.to_string(),
+        parent: parent.to_string(),
+        child: child.to_string(),
+        frame_in_parent: frame(Vector3::from(at), Matrix3::identity()),
+        frame_in_child: Frame::identity(),
+        kind: JointKindSpec::Revolute {
+            axis: [0.0, 0.0, 1.0],
+        },
+        coordinates: vec![CoordinateSpec::new(coordinate).balanced_by_muscles()],
+    }
+}
+
 pub fn frame(location: Vector3<f64>, rotation: Matrix3<f64>) -> Frame {
     Frame {
         location_in_body: location,
@@ -219,6 +235,42 @@ pub fn poses(
     ws.qd.iter_mut().for_each(|v| *v = 0.0);
     kinematics::position(model, ws);
     (ws.rot_in_ground.clone(), ws.com_in_ground.clone())
+}
+
+/// The paths of a model of one coordinate at q (rad) moving at `qd` (rad/s), no acceleration:
+/// lengths and columns in `ws`, the moment arms about the coordinate in `arms`.
+pub fn paths_at(model: &Model, ws: &mut Workspace, arms: &mut [f64], q: f64, qd: f64) {
+    ws.q[0] = q;
+    ws.qd[0] = qd;
+    ws.qdd[0] = 0.0;
+    kinematics::analyse(model, ws).expect("regular");
+    muscles::columns(model, ws);
+    muscles::moment_arms(ws, 0, arms);
+}
+
+/// Muscle `m`'s length and moment arm at q (the output of [`paths_at`]) against the closed
+/// forms `length` and `arm` (m), to `tol`.
+pub fn assert_length_and_arm(
+    model: &Model,
+    ws: &Workspace,
+    arms: &[f64],
+    m: usize,
+    q: f64,
+    (length, arm): (f64, f64),
+    tol: f64,
+) {
+    assert!(
+        (ws.muscle_length[m] - length).abs() < tol,
+        "{} at q = {q}: length {} vs {length}",
+        model.muscles[m].name,
+        ws.muscle_length[m]
+    );
+    assert!(
+        (arms[m] - arm).abs() < tol,
+        "{} at q = {q}: moment arm {} vs {arm}",
+        model.muscles[m].name,
+        arms[m]
+    );
 }
 
 /// Knots of the natural cubic spline of the random tree's general joint.
