@@ -569,21 +569,22 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                 .collect()
         };
         if v.kind == "criteria" {
-            // Tab 3.2: mean over trials of the relative RMS, per criterion and model
-            let mut header = vec!["criterion".to_string(), "design".to_string()];
-            header.extend(study.models.iter().map(|m| m.0.clone()));
-            let rows = v
+            // each variant's criterion (the baseline's where it names none) and its runs
+            let criteria: Vec<(&spec::CriterionRow, Vec<&RunMeasures>)> = v
                 .variants
                 .iter()
                 .enumerate()
-                .map(|(ki, k)| {
-                    let c = k
-                        .criterion
-                        .clone()
-                        .unwrap_or_else(|| study.baseline.clone());
-                    let mut row = vec![c.criterion, c.design];
+                .map(|(ki, k)| (k.criterion.as_ref().unwrap_or(&study.baseline), of(ki)))
+                .collect();
+            // Tab 3.2: mean over trials of the relative RMS, per criterion and model
+            let mut header = vec!["criterion".to_string(), "design".to_string()];
+            header.extend(study.models.iter().map(|m| m.0.clone()));
+            let rows = criteria
+                .iter()
+                .map(|(c, rs)| {
+                    let mut row = vec![c.criterion.clone(), c.design.clone()];
                     for (ml, _) in &study.models {
-                        let vals: Vec<f64> = of(ki)
+                        let vals: Vec<f64> = rs
                             .iter()
                             .filter(|r| &r.model == ml)
                             .filter_map(|r| {
@@ -617,22 +618,15 @@ pub fn tables(study: &Study, a: &Analysis) -> Vec<Csv> {
                 rows,
             });
             // Tab 3.3: CPU time per run
-            let rows = v
-                .variants
+            let rows = criteria
                 .iter()
-                .enumerate()
-                .map(|(ki, k)| {
-                    let c = k
-                        .criterion
-                        .clone()
-                        .unwrap_or_else(|| study.baseline.clone());
-                    let rs = of(ki);
+                .map(|(c, rs)| {
                     let t: Vec<f64> = rs.iter().filter_map(|r| r.cpu_seconds).collect();
                     let frames: Vec<usize> = rs.iter().map(|r| r.frames).collect();
                     let (m, s) = mean_std(&t);
                     vec![
-                        c.criterion,
-                        c.design,
+                        c.criterion.clone(),
+                        c.design.clone(),
                         t.len().to_string(),
                         frames.iter().max().copied().unwrap_or(0).to_string(),
                         format!("{m:.4}"),
