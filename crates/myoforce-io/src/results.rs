@@ -136,35 +136,45 @@ pub fn write_inverse_dynamics(
         .iter()
         .map(|s| *s == FrameStatus::Solved)
         .collect();
-    write_joint_reactions(dir, model, &res.times, &res.joint_loads, &solved)?;
-    write_atomic(
-        &dir.join("generalized_forces.sto"),
-        generalized_forces_table(model, &res.times, &res.generalized_forces)
-            .to_text()
-            .as_bytes(),
-    )?;
-    let s = summary(model, "inverse-dynamics", res);
-    let json = serde_json::to_string_pretty(&s).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("summary.json"), json.as_bytes())
+    write_reactions_and_summary(
+        dir,
+        model,
+        &res.times,
+        &res.joint_loads,
+        &res.generalized_forces,
+        &solved,
+        &summary(model, "inverse-dynamics", res),
+    )
 }
 
-/// `joint_reactions.sto` (N, N m, m) and `joint_reactions_BW.sto` (BW, BW m, m).
-fn write_joint_reactions(
+/// The files both analyses write: `joint_reactions.sto` (N, N m, m),
+/// `joint_reactions_BW.sto` (BW, BW m, m), `generalized_forces.sto` and `summary.json`.
+fn write_reactions_and_summary(
     dir: &Path,
     model: &Model,
     times: &[f64],
-    loads: &[JointLoad],
+    joint_loads: &[JointLoad],
+    generalized_forces: &[f64],
     solved: &[bool],
+    summary: &impl Serialize,
 ) -> std::io::Result<()> {
     write_atomic(
         &dir.join("joint_reactions.sto"),
-        joint_reactions_table(model, times, loads, solved, 1.0)
+        joint_reactions_table(model, times, joint_loads, solved, 1.0)
             .to_text()
             .as_bytes(),
     )?;
-    let mut bw = joint_reactions_table(model, times, loads, solved, model.body_weight());
+    let mut bw = joint_reactions_table(model, times, joint_loads, solved, model.body_weight());
     bw.name = "JointReaction in body weights (forces BW, moments BW m, points m)".into();
-    write_atomic(&dir.join("joint_reactions_BW.sto"), bw.to_text().as_bytes())
+    write_atomic(&dir.join("joint_reactions_BW.sto"), bw.to_text().as_bytes())?;
+    write_atomic(
+        &dir.join("generalized_forces.sto"),
+        generalized_forces_table(model, times, generalized_forces)
+            .to_text()
+            .as_bytes(),
+    )?;
+    let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("summary.json"), json.as_bytes())
 }
 
 /// One column per actuator (muscles, then reserves), named as the actuator.
@@ -340,16 +350,15 @@ pub fn write_recruitment(
         .to_text()
         .as_bytes(),
     )?;
-    write_joint_reactions(dir, model, &res.times, &res.joint_loads, &solved)?;
-    write_atomic(
-        &dir.join("generalized_forces.sto"),
-        generalized_forces_table(model, &res.times, &res.generalized_forces)
-            .to_text()
-            .as_bytes(),
-    )?;
-    let s = recruit_summary(model, settings, res);
-    let json = serde_json::to_string_pretty(&s).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("summary.json"), json.as_bytes())
+    write_reactions_and_summary(
+        dir,
+        model,
+        &res.times,
+        &res.joint_loads,
+        &res.generalized_forces,
+        &solved,
+        &recruit_summary(model, settings, res),
+    )
 }
 
 /// `internal_loads.sto`: for every cutting plane, the force and moment (about the plane's
