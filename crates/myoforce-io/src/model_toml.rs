@@ -359,50 +359,44 @@ fn body_actuator_spec(
     let need = |v: Option<String>, key: &str| {
         v.ok_or_else(|| bad(format!("a {} actuator needs `{key}`", a.kind)))
     };
-    let given = |keys: &[(&str, bool)]| -> Result<(), ModelFileError> {
-        match keys.iter().find(|(_, present)| *present) {
-            Some((k, _)) => Err(bad(format!(
+    // the optional keys, each with the kind of actuator it belongs to
+    let keys = [
+        ("body", a.body.is_some(), "point"),
+        ("point", a.point.is_some(), "point"),
+        ("point_is_global", a.point_is_global.is_some(), "point"),
+        ("direction", a.direction.is_some(), "point"),
+        ("force_is_global", a.force_is_global.is_some(), "point"),
+        ("body_a", a.body_a.is_some(), "torque"),
+        ("body_b", a.body_b.is_some(), "torque"),
+        ("axis", a.axis.is_some(), "torque"),
+        ("torque_is_global", a.torque_is_global.is_some(), "torque"),
+    ];
+    if matches!(a.kind.as_str(), "point" | "torque") {
+        if let Some((k, _, _)) = keys.iter().find(|(_, given, of)| *given && *of != a.kind) {
+            return Err(bad(format!(
                 "`{k}` does not apply to a {} actuator",
                 a.kind
-            ))),
-            None => Ok(()),
+            )));
         }
-    };
+    }
     let kind = match a.kind.as_str() {
-        "point" => {
-            given(&[
-                ("body_a", a.body_a.is_some()),
-                ("body_b", a.body_b.is_some()),
-                ("axis", a.axis.is_some()),
-                ("torque_is_global", a.torque_is_global.is_some()),
-            ])?;
-            BodyActuatorKindSpec::Point {
-                body: need(a.body.clone(), "body")?,
-                point: a.point.unwrap_or([0.0; 3]),
-                point_is_global: a.point_is_global.unwrap_or(false),
-                direction: a
-                    .direction
-                    .ok_or_else(|| bad("a point actuator needs `direction = [x, y, z]`".into()))?,
-                force_is_global: a.force_is_global.unwrap_or(false),
-            }
-        }
-        "torque" => {
-            given(&[
-                ("body", a.body.is_some()),
-                ("point", a.point.is_some()),
-                ("point_is_global", a.point_is_global.is_some()),
-                ("direction", a.direction.is_some()),
-                ("force_is_global", a.force_is_global.is_some()),
-            ])?;
-            BodyActuatorKindSpec::Torque {
-                body_a: need(a.body_a.clone(), "body_a")?,
-                body_b: need(a.body_b.clone(), "body_b")?,
-                axis: a
-                    .axis
-                    .ok_or_else(|| bad("a torque actuator needs `axis = [x, y, z]`".into()))?,
-                torque_is_global: a.torque_is_global.unwrap_or(true),
-            }
-        }
+        "point" => BodyActuatorKindSpec::Point {
+            body: need(a.body.clone(), "body")?,
+            point: a.point.unwrap_or([0.0; 3]),
+            point_is_global: a.point_is_global.unwrap_or(false),
+            direction: a
+                .direction
+                .ok_or_else(|| bad("a point actuator needs `direction = [x, y, z]`".into()))?,
+            force_is_global: a.force_is_global.unwrap_or(false),
+        },
+        "torque" => BodyActuatorKindSpec::Torque {
+            body_a: need(a.body_a.clone(), "body_a")?,
+            body_b: need(a.body_b.clone(), "body_b")?,
+            axis: a
+                .axis
+                .ok_or_else(|| bad("a torque actuator needs `axis = [x, y, z]`".into()))?,
+            torque_is_global: a.torque_is_global.unwrap_or(true),
+        },
         other => {
             return Err(bad(format!(
                 "type = \"{other}\"; use \"point\" or \"torque\""

@@ -887,3 +887,65 @@ moving.y = {{ coordinate = "theta", function = {{ type = "linear", slope = -0.00
     let e = model(&muscle(r#"{ body = "rod" }"#)).unwrap_err();
     has_all(&e, &["test.toml", "muscle 'flexor'", "point 3", "location"]);
 }
+
+#[test]
+fn body_actuator_keys_of_the_other_kind_are_named() {
+    let point = "\n[[body_actuator]]\nname = \"push\"\ntype = \"point\"\noptimal_force = 1.0\n\
+        body = \"rod\"\ndirection = [1.0, 0.0, 0.0]\n";
+    assert!(model(&format!("{PENDULUM}{point}")).is_ok());
+    let e = model_err(&format!(
+        "{PENDULUM}{point}axis = [0.0, 0.0, 1.0]\nbody_b = \"ground\"\n"
+    ));
+    has_all(
+        &e,
+        &[
+            "test.toml",
+            "body_actuator 'push'",
+            "`body_b` does not apply to a point actuator",
+        ],
+    );
+    let e = model_err(&format!("{PENDULUM}{}", point.replace("direction", "dir")));
+    has_all(&e, &["test.toml", "unknown field `dir`"]);
+    let e = model_err(&format!(
+        "{PENDULUM}{}",
+        point.replace("direction = [1.0, 0.0, 0.0]\n", "")
+    ));
+    has_all(
+        &e,
+        &["body_actuator 'push'", "needs `direction = [x, y, z]`"],
+    );
+
+    let torque = "\n[[body_actuator]]\nname = \"twist\"\ntype = \"torque\"\noptimal_force = 1.0\n\
+        body_a = \"rod\"\nbody_b = \"ground\"\naxis = [0.0, 0.0, 1.0]\n";
+    assert!(model(&format!("{PENDULUM}{torque}")).is_ok());
+    let e = model_err(&format!(
+        "{PENDULUM}{torque}force_is_global = true\npoint = [0.0, 0.0, 0.0]\n"
+    ));
+    has_all(
+        &e,
+        &[
+            "body_actuator 'twist'",
+            "`point` does not apply to a torque actuator",
+        ],
+    );
+    let e = model_err(&format!(
+        "{PENDULUM}{}",
+        torque.replace("body_a = \"rod\"\n", "")
+    ));
+    has_all(
+        &e,
+        &["body_actuator 'twist'", "a torque actuator needs `body_a`"],
+    );
+    let e = model_err(&format!(
+        "{PENDULUM}{}",
+        torque.replace("type = \"torque\"", "type = \"spring\"")
+    ));
+    has_all(
+        &e,
+        &[
+            "body_actuator 'twist'",
+            "type = \"spring\"",
+            "\"point\" or \"torque\"",
+        ],
+    );
+}
