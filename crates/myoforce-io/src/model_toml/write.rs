@@ -59,19 +59,7 @@ fn nums(v: &[f64]) -> String {
 fn string(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 2);
     out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\t' => out.push_str("\\t"),
-            '\r' => out.push_str("\\r"),
-            c if c.is_control() => {
-                let _ = write!(out, "\\u{:04X}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
+    escape_into(&mut out, s, false);
     out.push('"');
     out
 }
@@ -82,12 +70,21 @@ fn text(s: &str) -> String {
         return string(s);
     }
     let mut out = String::from("\"\"\"\n");
+    escape_into(&mut out, s, true);
+    out.push_str("\"\"\"");
+    out
+}
+
+/// `s` escaped for a TOML basic string; in a multi-line one (`multi_line`) line breaks and
+/// tabs stay as they are.
+fn escape_into(out: &mut String, s: &str, multi_line: bool) {
     for c in s.chars() {
         match c {
             '"' => out.push_str("\\\""),
             '\\' => out.push_str("\\\\"),
-            '\n' => out.push('\n'),
-            '\t' => out.push('\t'),
+            '\n' | '\t' if multi_line => out.push(c),
+            '\n' => out.push_str("\\n"),
+            '\t' => out.push_str("\\t"),
             '\r' => out.push_str("\\r"),
             c if c.is_control() => {
                 let _ = write!(out, "\\u{:04X}", c as u32);
@@ -95,8 +92,6 @@ fn text(s: &str) -> String {
             c => out.push(c),
         }
     }
-    out.push_str("\"\"\"");
-    out
 }
 
 /// An inline function table.
@@ -712,5 +707,13 @@ mod tests {
         let v: toml::Value = toml::from_str(&t).unwrap();
         assert_eq!(v["k"].as_str(), Some("a\"b\\c\td"));
         assert_eq!(v["m"].as_str(), Some("x\n\"y\"\\"));
+        // control characters escaped in both; line breaks and tabs kept in the multi-line one
+        let (one, multi) = ("a\r\u{1}\tb", "a\r\u{1}\tb\nc");
+        assert_eq!(string(one), "\"a\\r\\u0001\\tb\"");
+        assert_eq!(text(multi), "\"\"\"\na\\r\\u0001\tb\nc\"\"\"");
+        let t = format!("k = {}\nm = {}", string(one), text(multi));
+        let v: toml::Value = toml::from_str(&t).unwrap();
+        assert_eq!(v["k"].as_str(), Some(one));
+        assert_eq!(v["m"].as_str(), Some(multi));
     }
 }
