@@ -174,74 +174,29 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The Gram matrix A A^T (m x m, both triangles, column-major) of the column-major `a`
-/// (m rows, `a.len() / m` columns): A's rows are first copied into `rows`, then
-/// [`gram_of_rows`]. Allocates only when `rows` or `g` must grow.
-pub fn gram(a: &[f64], m: usize, rows: &mut Vec<f64>, g: &mut Vec<f64>) {
-    let n = a.len() / m.max(1);
-    rows.resize(m * n, 0.0);
-    for (i, col) in a.chunks_exact(m).enumerate() {
-        for (j, v) in col.iter().enumerate() {
-            rows[j * n + i] = *v;
-        }
-    }
+/// (m rows, `a.len() / m` columns) as the sum of the columns' outer products over their
+/// nonzero entries only: a column of C_red N is zero on the coordinates of the joints its
+/// actuator does not span, so most products are skipped. `nonzeros` is scratch (its
+/// capacity m is reused); allocates only when `g` or `nonzeros` must grow.
+pub fn gram(a: &[f64], m: usize, nonzeros: &mut Vec<(usize, f64)>, g: &mut Vec<f64>) {
+    g.clear();
     g.resize(m * m, 0.0);
-    gram_of_rows(rows, m, n, g);
-}
-
-/// G = R R^T (m x m, both triangles, column-major) for the `m` rows of length `n` stored
-/// one after the other in `rows`. Entries are computed two rows by two rows, two terms at a
-/// time, so that each load serves two products.
-pub fn gram_of_rows(rows: &[f64], m: usize, n: usize, g: &mut [f64]) {
-    let row = |j: usize| &rows[j * n..(j + 1) * n];
-    let mut j = 0;
-    while j < m {
-        let j2 = (j + 1).min(m - 1);
-        let mut k = j;
-        while k < m {
-            let k2 = (k + 1).min(m - 1);
-            let d = block_dots(row(j), row(j2), row(k), row(k2));
-            for (jj, kk, v) in [(j, k, d[0]), (j, k2, d[1]), (j2, k, d[2]), (j2, k2, d[3])] {
-                if kk >= jj {
-                    g[jj * m + kk] = v;
-                    g[kk * m + jj] = v;
-                }
+    for col in a.chunks_exact(m) {
+        nonzeros.clear();
+        nonzeros.extend(col.iter().copied().enumerate().filter(|(_, v)| *v != 0.0));
+        for (p, &(j, vj)) in nonzeros.iter().enumerate() {
+            let gj = &mut g[j * m..(j + 1) * m];
+            for &(k, vk) in &nonzeros[p..] {
+                gj[k] += vj * vk;
             }
-            k += 2;
-        }
-        j += 2;
-    }
-}
-
-/// [a.c, a.d, b.c, b.d] for slices of one length, with four partial sums each.
-#[inline]
-fn block_dots(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> [f64; 4] {
-    const W: usize = 4;
-    let mut acc = [[0.0f64; W]; 4];
-    let n = a.len() - a.len() % W;
-    for (((a, b), c), d) in a[..n]
-        .chunks_exact(W)
-        .zip(b[..n].chunks_exact(W))
-        .zip(c[..n].chunks_exact(W))
-        .zip(d[..n].chunks_exact(W))
-    {
-        for l in 0..W {
-            acc[0][l] += a[l] * c[l];
-            acc[1][l] += a[l] * d[l];
-            acc[2][l] += b[l] * c[l];
-            acc[3][l] += b[l] * d[l];
         }
     }
-    let mut out = [0.0; 4];
-    for (o, s) in out.iter_mut().zip(&acc) {
-        *o = (s[0] + s[2]) + (s[1] + s[3]);
+    // the lower triangle holds the sums; mirror it
+    for j in 0..m {
+        for k in j + 1..m {
+            g[k * m + j] = g[j * m + k];
+        }
     }
-    for i in n..a.len() {
-        out[0] += a[i] * c[i];
-        out[1] += a[i] * d[i];
-        out[2] += b[i] * c[i];
-        out[3] += b[i] * d[i];
-    }
-    out
 }
 
 /// Householder reduction of the symmetric `m` x `m` matrix `g` (column-major, both
@@ -475,14 +430,21 @@ mod tests {
         );
     }
 
-    /// A A^T by blocks of two rows and four terms, against nalgebra's product, for sizes
-    /// that leave every kind of remainder.
+    /// A A^T over the nonzero entries, against nalgebra's product, with zeros scattered
+    /// through the columns (a fifth of the entries) and whole zero columns.
     #[test]
     fn gram_matches_the_matrix_product() {
         for (m, n) in [(1, 1), (1, 5), (2, 3), (3, 4), (5, 7), (6, 9), (23, 98)] {
-            let a = DMatrix::from_fn(m, n, |i, j| ((i * 17 + j * 29) % 13) as f64 - 6.0);
-            let (mut rows, mut g) = (Vec::new(), Vec::new());
-            gram(a.as_slice(), m, &mut rows, &mut g);
+            let a = DMatrix::from_fn(m, n, |i, j| {
+                let v = ((i * 17 + j * 29) % 13) as f64 - 6.0;
+                if (i * 7 + j * 3) % 5 == 0 || j % 11 == 4 {
+                    0.0
+                } else {
+                    v
+                }
+            });
+            let (mut nonzeros, mut g) = (Vec::new(), Vec::new());
+            gram(a.as_slice(), m, &mut nonzeros, &mut g);
             let want = &a * a.transpose();
             assert_eq!(g.as_slice(), want.as_slice(), "{m} x {n}");
         }

@@ -302,8 +302,8 @@ struct FrameBuffers {
     reduced: nalgebra::DVector<f64>,
     /// the Gram matrix C_red N (C_red N)^T and the eigenvalue scratch of [`condition`]
     gram: Vec<f64>,
-    /// C_red N's rows, one after the other, for the Gram matrix
-    rows: Vec<f64>,
+    /// a column's nonzero entries (row, value), for the Gram matrix
+    nonzeros: Vec<(usize, f64)>,
     diag: Vec<f64>,
     off: Vec<f64>,
 }
@@ -315,7 +315,7 @@ impl FrameBuffers {
             forces: nalgebra::DVector::zeros(na),
             reduced: ws.lambda.clone(),
             gram: vec![0.0; n_dof * n_dof],
-            rows: vec![0.0; n_dof * na],
+            nonzeros: Vec::with_capacity(n_dof),
             diag: vec![0.0; n_dof],
             off: vec![0.0; n_dof],
         }
@@ -424,7 +424,7 @@ fn condition(problem: &Problem, buffers: &mut FrameBuffers) -> f64 {
     dense::gram(
         problem.a.as_slice(),
         m,
-        &mut buffers.rows,
+        &mut buffers.nonzeros,
         &mut buffers.gram,
     );
     let (d, e) = (&mut buffers.diag, &mut buffers.off);
@@ -547,7 +547,7 @@ mod tests {
                 forces: nalgebra::DVector::zeros(n),
                 reduced: nalgebra::DVector::zeros(1),
                 gram: Vec::new(),
-                rows: Vec::new(),
+                nonzeros: Vec::new(),
                 diag: Vec::new(),
                 off: Vec::new(),
             };
@@ -568,7 +568,7 @@ mod tests {
             forces: nalgebra::DVector::zeros(5),
             reduced: nalgebra::DVector::zeros(1),
             gram: Vec::new(),
-            rows: Vec::new(),
+            nonzeros: Vec::new(),
             diag: Vec::new(),
             off: Vec::new(),
         };
