@@ -16,6 +16,9 @@ import sys
 
 import opensim as osim
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from opensim_tables import folders, inverse_dynamics, path_table, set_pose, write_sto  # noqa: E402
+
 # poses per swept coordinate
 STEPS = 7
 
@@ -89,29 +92,10 @@ def write_model(root, out, name, rel):
         lo, hi = co.getRangeMin(), co.getRangeMax()
         for k in range(STEPS):
             poses.append({c: lo + (hi - lo) * k / (STEPS - 1)})
-    columns = list(cnames)
-    for m in mnames:
-        columns.append(m + "_length")
-        columns += [m + "_arm_" + c for c in crossed[m]]
-    rows = []
-    for t, pose in enumerate(poses):
-        for c in cnames:
-            coords.get(c).setValue(state, pose.get(c, coords.get(c).getDefaultValue()), False)
-        model.assemble(state)
-        model.realizePosition(state)
-        row = [float(t)] + [coords.get(c).getValue(state) for c in cnames]
-        for m in mnames:
-            mu = muscles.get(m)
-            row.append(mu.getLength(state))
-            row += [mu.computeMomentArm(state, coords.get(c)) for c in crossed[m]]
-        rows.append(row)
+    labels, rows = path_table(model, state, poses, {m: crossed[m] for m in mnames},
+                              lambda c: c.getDefaultValue())
     path = os.path.join(out, "%s_path_sweep_opensim4.6.sto" % name)
-    with open(path, "w") as f:
-        f.write("muscle path sweep of %s\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n"
-                % (rel, len(rows), len(columns) + 1))
-        f.write("\t".join(["time"] + columns) + "\n")
-        for row in rows:
-            f.write("\t".join("%.15g" % v for v in row) + "\n")
+    write_sto(path, "muscle path sweep of %s" % rel, labels, rows)
     print("wrote", path, "(%d poses, %d muscles, swept: %s)" % (len(rows), len(mnames), " ".join(swept)))
 
 
@@ -135,30 +119,11 @@ def write_rajagopal_id(root, out):
             pose["knee_angle_" + side] = 0.8 + 0.6 * math.sin(2 * math.pi * t + phase + 1.0)
             pose["ankle_angle_" + side] = 0.1 + 0.3 * math.sin(2 * math.pi * t + phase + 2.0)
         pose["pelvis_ty"] = 0.95 + 0.02 * math.sin(4 * math.pi * t)
-        for c in cnames:
-            coords.get(c).setValue(state, pose.get(c, coords.get(c).getDefaultValue()), False)
-        model.assemble(state)
-        rows.append([t] + [coords.get(c).getValue(state) for c in cnames])
+        rows.append([t] + set_pose(model, state, pose, lambda c: c.getDefaultValue()))
     motion = os.path.join(out, "rajagopal2016_legs_motion.mot")
-    with open(motion, "w") as f:
-        f.write("legs\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(rows), len(cnames) + 1))
-        f.write("\t".join(["time"] + cnames) + "\n")
-        for row in rows:
-            f.write("\t".join("%.15g" % v for v in row) + "\n")
-    tool = osim.InverseDynamicsTool()
-    tool.setModelFileName(os.path.join(root, rel))
-    tool.setCoordinatesFileName(motion)
-    tool.setLowpassCutoffFrequency(-1)
-    tool.setStartTime(0.0)
-    tool.setEndTime(1.0)
-    excluded = osim.ArrayStr()
-    excluded.append("Muscles")
-    tool.setExcludedForces(excluded)
-    tool.setResultsDir(out)
-    tool.setOutputGenForceFileName("rajagopal2016_legs_ID_opensim4.6.sto")
-    if not tool.run():
-        sys.exit("OpenSim's InverseDynamicsTool failed on Rajagopal2016")
-    print("wrote", os.path.join(out, "rajagopal2016_legs_ID_opensim4.6.sto"))
+    write_sto(motion, "legs", cnames, rows)
+    inverse_dynamics(out, "rajagopal2016_legs_ID_opensim4.6.sto", os.path.join(root, rel), motion, None,
+                     -1, 0.0, 1.0)
 
 
 def write(root, out):
@@ -168,8 +133,4 @@ def write(root, out):
 
 
 if __name__ == "__main__":
-    here = os.path.dirname(os.path.abspath(__file__))
-    root = os.path.abspath(os.path.join(here, "..", "..", "shared", "data"))
-    out = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "target", "opensim-references"))
-    os.makedirs(out, exist_ok=True)
-    write(root, out)
+    write(*folders())

@@ -10,29 +10,65 @@ import sys
 
 import opensim as osim
 
-here = os.path.dirname(os.path.abspath(__file__))
-root = os.path.abspath(os.path.join(here, "..", "..", "shared", "data"))
-out = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "target", "opensim-references"))
-os.makedirs(out, exist_ok=True)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import opensim_path_sweeps  # noqa: E402
+import opensim_wrapping_references  # noqa: E402
+from opensim_tables import folders, inverse_dynamics, path_table, write_sto  # noqa: E402
+
+root, out = folders()
+
+
+def analyze_tool(name, model_file, coordinates_file, external_loads_file, cutoff_hz, start, end, force_set_file):
+    """An AnalyzeTool on the files, the actuators of `force_set_file` appended to the model's
+    forces, its results into `out`."""
+    tool = osim.AnalyzeTool()
+    tool.setName(name)
+    tool.setModelFilename(model_file)
+    tool.setCoordinatesFileName(coordinates_file)
+    tool.setExternalLoadsFileName(external_loads_file)
+    tool.setLowpassCutoffFrequency(cutoff_hz)
+    tool.setInitialTime(start)
+    tool.setFinalTime(end)
+    tool.setResultsDir(out)
+    force_sets = osim.ArrayStr()
+    force_sets.append(force_set_file)
+    tool.setForceSetFiles(force_sets)
+    tool.setReplaceForceSet(False)
+    return tool
+
+
+def static_optimization(start, end, step):
+    """OpenSim's Static Optimization with the model's forces, activation exponent 2, muscle
+    physiology off (force = activation x max isometric force)."""
+    so = osim.StaticOptimization()
+    so.setName("StaticOptimization")
+    so.setStartTime(start)
+    so.setEndTime(end)
+    so.setStepInterval(step)
+    so.setUseModelForceSet(True)
+    so.setActivationExponent(2)
+    so.setUseMusclePhysiology(False)
+    return so
+
+
+def run_analysis(tool, analysis, setup_name, what):
+    """Runs `analysis` in the AnalyzeTool `tool` from the setup file it writes into `out`."""
+    tool.getAnalysisSet().cloneAndAppend(analysis)
+    setup = os.path.join(out, setup_name)
+    tool.printToXML(setup)
+    if not osim.AnalyzeTool(setup).run():
+        sys.exit("OpenSim's %s failed" % what)
+
 
 # Inverse dynamics of the Gait2392 pipeline's setup (its stored result came from an older
 # OpenSim): model, coordinates, loads, 6 Hz low-pass, 0.4-1.6 s, muscles excluded.
 d = os.path.join(root, "osm-Gait2392-pipeline")
-tool = osim.InverseDynamicsTool()
-tool.setModelFileName(os.path.join(d, "OutputReference", "subject01_simbody.osim"))
-tool.setCoordinatesFileName(os.path.join(d, "subject01_walk1_ik.mot"))
-tool.setExternalLoadsFileName(os.path.join(d, "subject01_walk1_grf.xml"))
-tool.setLowpassCutoffFrequency(6)
-tool.setStartTime(0.4)
-tool.setEndTime(1.6)
-excluded = osim.ArrayStr()
-excluded.append("Muscles")
-tool.setExcludedForces(excluded)
-tool.setResultsDir(out)
-tool.setOutputGenForceFileName("gait2392_subject01_walk1_ID_opensim4.6.sto")
-if not tool.run():
-    sys.exit("OpenSim's InverseDynamicsTool failed")
-print("wrote", os.path.join(out, "gait2392_subject01_walk1_ID_opensim4.6.sto"))
+inverse_dynamics(
+    out, "gait2392_subject01_walk1_ID_opensim4.6.sto",
+    os.path.join(d, "OutputReference", "subject01_simbody.osim"),
+    os.path.join(d, "subject01_walk1_ik.mot"),
+    os.path.join(d, "subject01_walk1_grf.xml"),
+    6, 0.4, 1.6)
 
 # opensim-core's InverseDynamicsTool setups for subject01, run as they are by OpenSim 4.6 (their
 # std_*_InverseDynamics.sto standards came from an older OpenSim and a longer time range).
@@ -63,8 +99,6 @@ for i in range(muscles.getSize()):
     while wraps.getSize() > 0:
         wraps.remove(0)
 state = model.initSystem()
-coords = model.getCoordinateSet()
-cnames = [coords.get(i).getName() for i in range(coords.getSize())]
 names = ["rect_fem_r", "vas_int_r", "grac_r", "med_gas_r", "psoas_r", "iliacus_r",
          "rect_fem_l", "vas_int_l", "semimem_r", "bifemlh_r"]
 arm_coords = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r", "hip_flexion_l", "knee_angle_l"]
@@ -83,28 +117,10 @@ for k in range(23):
     pose["hip_flexion_r"] = -0.4 + 0.08 * k
     pose["hip_flexion_l"] = 1.4 - 0.08 * k
     poses.append(pose)
-columns = list(cnames)
-for n in names:
-    columns.append(n + "_length")
-    columns += [n + "_arm_" + c for c in arm_coords]
-rows = []
-for t, pose in enumerate(poses):
-    for c in cnames:
-        coords.get(c).setValue(state, pose.get(c, 0.0), False)
-    model.assemble(state)
-    model.realizePosition(state)
-    row = [float(t)] + [coords.get(c).getValue(state) for c in cnames]
-    for n in names:
-        m = muscles.get(n)
-        row.append(m.getLength(state))
-        row += [m.computeMomentArm(state, coords.get(c)) for c in arm_coords]
-    rows.append(row)
+# (coordinates the motion lacks at 0)
+labels, rows = path_table(model, state, poses, {n: arm_coords for n in names}, lambda c: 0.0)
 path = os.path.join(out, "gait2392_muscle_paths_opensim4.6.sto")
-with open(path, "w") as f:
-    f.write("muscle paths\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(rows), len(columns) + 1))
-    f.write("\t".join(["time"] + columns) + "\n")
-    for row in rows:
-        f.write("\t".join("%.15g" % v for v in row) + "\n")
+write_sto(path, "muscle paths", labels, rows)
 print("wrote", path)
 
 # Static Optimization of the Gait10dof18musc WorkingWithStaticOptimizationTutorial: its model,
@@ -113,32 +129,10 @@ print("wrote", path)
 # physiology off (force = activation x max isometric force).
 d = os.path.join(root, "osm-Gait10dof18musc")
 so_dir = os.path.join(d, "WorkingWithStaticOptimizationTutorial")
-tool = osim.AnalyzeTool()
-tool.setName("gait10dof18musc_SO")
-tool.setModelFilename(os.path.join(so_dir, "subject01.osim"))
-tool.setCoordinatesFileName(os.path.join(d, "subject01_walk_IK.mot"))
-tool.setExternalLoadsFileName(os.path.join(d, "subject01_walk_grf.xml"))
-tool.setLowpassCutoffFrequency(6)
-tool.setInitialTime(0.4)
-tool.setFinalTime(1.6)
-tool.setResultsDir(out)
-force_sets = osim.ArrayStr()
-force_sets.append(os.path.join(so_dir, "gait10dof18musc_Strong_actuators.xml"))
-tool.setForceSetFiles(force_sets)
-tool.setReplaceForceSet(False)
-so = osim.StaticOptimization()
-so.setName("StaticOptimization")
-so.setStartTime(0.4)
-so.setEndTime(1.6)
-so.setStepInterval(1)
-so.setUseModelForceSet(True)
-so.setActivationExponent(2)
-so.setUseMusclePhysiology(False)
-tool.getAnalysisSet().cloneAndAppend(so)
-setup = os.path.join(out, "gait10dof18musc_SO_setup.xml")
-tool.printToXML(setup)
-if not osim.AnalyzeTool(setup).run():
-    sys.exit("OpenSim's Static Optimization failed")
+tool = analyze_tool("gait10dof18musc_SO", os.path.join(so_dir, "subject01.osim"),
+                    os.path.join(d, "subject01_walk_IK.mot"), os.path.join(d, "subject01_walk_grf.xml"),
+                    6, 0.4, 1.6, os.path.join(so_dir, "gait10dof18musc_Strong_actuators.xml"))
+run_analysis(tool, static_optimization(0.4, 1.6, 1), "gait10dof18musc_SO_setup.xml", "Static Optimization")
 print("wrote", os.path.join(out, "gait10dof18musc_SO_StaticOptimization_activation.sto"))
 
 # Static Optimization then Joint Reaction of the JointReactionTutorial (gait2392): its model,
@@ -146,35 +140,16 @@ print("wrote", os.path.join(out, "gait10dof18musc_SO_StaticOptimization_activati
 # 10th frame, no coordinate filter, activation exponent 2, muscle physiology off; Joint
 # Reaction of hip_r, knee_r and ankle_r on the child, in ground, from those forces.
 d = os.path.join(root, "osm-JointReactionTutorial-gait2392")
+
+
 def jr_tutorial_tool(name):
-    tool = osim.AnalyzeTool()
-    tool.setName(name)
-    tool.setModelFilename(os.path.join(d, "subject01_simbody_adjusted_StaticOp.osim"))
-    tool.setCoordinatesFileName(os.path.join(d, "subject01_walk1_Kinematics.sto"))
-    tool.setExternalLoadsFileName(os.path.join(d, "foot_floor_loads.xml"))
-    tool.setLowpassCutoffFrequency(-1)
-    tool.setInitialTime(0.5)
-    tool.setFinalTime(1.999)
-    tool.setResultsDir(out)
-    fs = osim.ArrayStr()
-    fs.append(os.path.join(d, "gait2392_SO_weak_Residual_Actuators.xml"))
-    tool.setForceSetFiles(fs)
-    tool.setReplaceForceSet(False)
-    return tool
-tool = jr_tutorial_tool("gait2392_SO")
-so = osim.StaticOptimization()
-so.setName("StaticOptimization")
-so.setStartTime(0.5)
-so.setEndTime(1.999)
-so.setStepInterval(10)
-so.setUseModelForceSet(True)
-so.setActivationExponent(2)
-so.setUseMusclePhysiology(False)
-tool.getAnalysisSet().cloneAndAppend(so)
-setup = os.path.join(out, "gait2392_SO_setup.xml")
-tool.printToXML(setup)
-if not osim.AnalyzeTool(setup).run():
-    sys.exit("OpenSim's Static Optimization failed")
+    return analyze_tool(name, os.path.join(d, "subject01_simbody_adjusted_StaticOp.osim"),
+                        os.path.join(d, "subject01_walk1_Kinematics.sto"), os.path.join(d, "foot_floor_loads.xml"),
+                        -1, 0.5, 1.999, os.path.join(d, "gait2392_SO_weak_Residual_Actuators.xml"))
+
+
+run_analysis(jr_tutorial_tool("gait2392_SO"), static_optimization(0.5, 1.999, 10), "gait2392_SO_setup.xml",
+             "Static Optimization")
 tool = jr_tutorial_tool("gait2392_JR")
 jr = osim.JointReaction()
 jr.setName("JointReaction")
@@ -190,21 +165,12 @@ for j in ("hip_r", "knee_r", "ankle_r"):
 jr.setJointNames(names)
 jr.setOnBody(bodies)
 jr.setInFrame(frames)
-tool.getAnalysisSet().cloneAndAppend(jr)
-setup = os.path.join(out, "gait2392_JR_setup.xml")
-tool.printToXML(setup)
-if not osim.AnalyzeTool(setup).run():
-    sys.exit("OpenSim's Joint Reaction failed")
+run_analysis(tool, jr, "gait2392_JR_setup.xml", "Joint Reaction")
 print("wrote", os.path.join(out, "gait2392_JR_JointReaction_ReactionLoads.sto"))
 
 # Muscle path lengths and moment arms WITH wrapping (Rajagopal2016's WrapCylinders).
-sys.path.insert(0, here)
-import opensim_wrapping_references  # noqa: E402
-
 opensim_wrapping_references.write(root, out)
 
 # Every muscle's length and moment arms over a sweep of each coordinate (Gait2392,
 # Rajagopal2016, Arm26).
-import opensim_path_sweeps  # noqa: E402
-
 opensim_path_sweeps.write(root, out)

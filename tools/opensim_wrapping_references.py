@@ -13,6 +13,9 @@ import sys
 
 import opensim as osim
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from opensim_tables import folders, set_pose, write_sto  # noqa: E402
+
 # muscles on the patella (their knee moment arm goes through the coupler constraint; see
 # opensim_path_sweeps.py for it) are compared about the hip and ankle only
 PATELLA = ("recfem_r", "vasint_r", "vaslat_r", "vasmed_r")
@@ -54,11 +57,7 @@ def write(root, out):
         columns += [m + "_solver_" + c for c in arm_coords(m)]
     rows = []
     for t, pose in enumerate(poses):
-        for c in cnames:
-            coords.get(c).setValue(state, pose.get(c, coords.get(c).getDefaultValue()), False)
-        model.assemble(state)
-        model.realizePosition(state)
-        row = [float(t)] + [coords.get(c).getValue(state) for c in cnames]
+        row = [float(t)] + set_pose(model, state, pose, lambda c: c.getDefaultValue())
         for m in names:
             mu = muscles.get(m)
             row.append(mu.getLength(state))
@@ -80,11 +79,7 @@ def write(root, out):
             row += [mu.computeMomentArm(state, coords.get(c)) for c in arm_coords(m)]
         rows.append(row)
     path = os.path.join(out, "rajagopal2016_wrapping_opensim4.6.sto")
-    with open(path, "w") as f:
-        f.write("muscle paths with wrapping\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(rows), len(columns) + 1))
-        f.write("\t".join(["time"] + columns) + "\n")
-        for row in rows:
-            f.write("\t".join("%.15g" % v for v in row) + "\n")
+    write_sto(path, "muscle paths with wrapping", columns, rows)
     print("wrote", path)
     write_pulley(out)
 
@@ -150,17 +145,9 @@ def write_pulley(out):
             row += [l, -(lp - lm) / (2 * H), f.computeMomentArm(state, q)]
         rows.append(row)
     cols = ["q"] + sum([[n + "_length", n + "_arm_q", n + "_solver_q"] for n in names], [])
-    with open(os.path.join(out, "wrap_pulley_opensim4.6.sto"), "w") as fo:
-        fo.write("wrap pulley\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(rows), len(cols) + 1))
-        fo.write("\t".join(["time"] + cols) + "\n")
-        for row in rows:
-            fo.write("\t".join("%.15g" % x for x in row) + "\n")
+    write_sto(os.path.join(out, "wrap_pulley_opensim4.6.sto"), "wrap pulley", cols, rows)
     print("wrote", path)
 
 
 if __name__ == "__main__":
-    here = os.path.dirname(os.path.abspath(__file__))
-    root = os.path.abspath(os.path.join(here, "..", "..", "shared", "data"))
-    out = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "target", "opensim-references"))
-    os.makedirs(out, exist_ok=True)
-    write(root, out)
+    write(*folders())
