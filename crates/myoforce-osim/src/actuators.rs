@@ -5,7 +5,7 @@
 //! listed in the report as not converted.
 
 use crate::convert::{ConversionReport, Unconverted};
-use crate::xml::{child, elements, name_of, Xml};
+use crate::xml::{child, elements, last_segment, name_of, read_text, Xml};
 use crate::OsimError;
 use myoforce::muscle::{BodyActuatorKindSpec, BodyActuatorSpec, ReserveSpec};
 use roxmltree::Node;
@@ -34,20 +34,8 @@ impl ActuatorFile {
 
 /// Reads an OpenSim actuator file (`ForceSet` XML).
 pub fn read_actuators(path: &Path) -> Result<(ActuatorFile, ConversionReport), OsimError> {
-    let text = std::fs::read_to_string(path).map_err(|error| OsimError::Io {
-        path: path.to_path_buf(),
-        error,
-    })?;
+    let text = read_text(path)?;
     parse_actuators(&text, path)
-}
-
-fn last_segment(path: &str) -> String {
-    path.trim()
-        .rsplit('/')
-        .next()
-        .unwrap_or("")
-        .trim()
-        .to_string()
 }
 
 /// Parses the text of an OpenSim actuator file; `path` names it in errors.

@@ -23,7 +23,7 @@
 //! force types (e.g. `PrescribedForce`).
 
 use crate::convert::Unconverted;
-use crate::xml::{child, name_of, Xml};
+use crate::xml::{child, name_of, read_text, Xml};
 use crate::OsimError;
 use myoforce::model::ExternalLoadSpec;
 use myoforce_io::storage::Storage;
@@ -64,10 +64,7 @@ pub type LoadsReport = crate::convert::ConversionReport;
 
 /// Reads an ExternalLoads file (no data yet).
 pub fn read_external_loads(path: &Path) -> Result<ExternalLoadsFile, OsimError> {
-    let text = std::fs::read_to_string(path).map_err(|error| OsimError::Io {
-        path: path.to_path_buf(),
-        error,
-    })?;
+    let text = read_text(path)?;
     parse_external_loads(&text, path)
 }
 

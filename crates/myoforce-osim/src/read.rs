@@ -4,7 +4,7 @@
 //! typed tree of [`crate::tree`].
 
 use crate::tree::*;
-use crate::xml::{child, describe, elements, name_of, set_objects, Xml};
+use crate::xml::{child, describe, elements, last_segment, name_of, read_text, set_objects, Xml};
 use crate::OsimError;
 use roxmltree::Node;
 use std::collections::HashMap;
@@ -12,10 +12,7 @@ use std::path::Path;
 
 /// Reads an `.osim` file.
 pub fn read_model(path: &Path) -> Result<OsimModel, OsimError> {
-    let text = std::fs::read_to_string(path).map_err(|error| OsimError::Io {
-        path: path.to_path_buf(),
-        error,
-    })?;
+    let text = read_text(path)?;
     parse_model(&text, path)
 }
 
@@ -149,15 +146,6 @@ fn wrap_objects(node: Node) -> Vec<(String, String)> {
         .into_iter()
         .map(|w| (w.tag_name().name().to_string(), name_of(w).to_string()))
         .collect()
-}
-
-fn last_segment(path: &str) -> String {
-    path.trim()
-        .rsplit('/')
-        .next()
-        .unwrap_or("")
-        .trim()
-        .to_string()
 }
 
 impl<'x, 'a> Reader<'x, 'a> {

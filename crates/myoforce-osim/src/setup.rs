@@ -2,7 +2,7 @@
 //! what a run used: model, coordinates, external loads, time range, coordinate filter. Paths
 //! are resolved relative to the setup file's folder, as OpenSim does.
 
-use crate::xml::{child, elements, name_of, Xml};
+use crate::xml::{child, elements, name_of, read_text, Xml};
 use crate::OsimError;
 use std::path::{Path, PathBuf};
 
@@ -28,10 +28,7 @@ pub struct ToolSetup {
 
 /// Reads a setup file.
 pub fn read_tool_setup(path: &Path) -> Result<ToolSetup, OsimError> {
-    let text = std::fs::read_to_string(path).map_err(|error| OsimError::Io {
-        path: path.to_path_buf(),
-        error,
-    })?;
+    let text = read_text(path)?;
     let xml = Xml::parse(&text, path)?;
     let root = xml.doc.root_element();
     let tool = if root.tag_name().name() == "OpenSimDocument" {

@@ -264,6 +264,25 @@ pub fn parse_number(t: &str) -> Option<f64> {
     t.trim().parse::<f64>().ok()
 }
 
+/// The last segment of a component path (`/bodyset/femur_r` -> `femur_r`), as OpenSim's
+/// sockets and older files name a body or coordinate.
+pub fn last_segment(path: &str) -> String {
+    path.trim()
+        .rsplit('/')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_string()
+}
+
+/// A file's text; the error names the file.
+pub fn read_text(path: &Path) -> Result<String, OsimError> {
+    std::fs::read_to_string(path).map_err(|error| OsimError::Io {
+        path: path.to_path_buf(),
+        error,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
