@@ -176,6 +176,16 @@ pub(crate) fn dsign(x: f64) -> i8 {
     }
 }
 
+/// The unit vector along `v`, zero for the zero vector.
+pub(crate) fn unit_or_zero(v: Vector3<f64>) -> Vector3<f64> {
+    let n = v.norm();
+    if n > 0.0 {
+        v / n
+    } else {
+        Vector3::zeros()
+    }
+}
+
 /// angle in [0, 2 pi)
 fn wrap_angle(a: f64) -> f64 {
     let r = a.rem_euclid(2.0 * PI);

@@ -25,7 +25,7 @@
 //!    angle to the axis equal that of the helix's first 2 mm chord) until that angle agrees
 //!    within 0.1 degree, at most 100 times; a muscle with one wrap skips this.
 
-use super::{dsign, Quadrant, WrapOutcome, Wrapping};
+use super::{dsign, unit_or_zero, Quadrant, WrapOutcome, Wrapping};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -37,15 +37,6 @@ const TANGENCY_THRESHOLD: f64 = 0.1 * PI / 180.0;
 const MAX_ITERATIONS: usize = 100;
 /// m: the chord of the helix the adjustment compares with
 const CHORD: f64 = 0.002;
-
-fn unit_or_zero(v: V3) -> V3 {
-    let n = v.norm();
-    if n > 0.0 {
-        v / n
-    } else {
-        V3::zeros()
-    }
-}
 
 /// The angle between two vectors (rad), NaN where either is zero.
 fn angle(a: &V3, b: &V3) -> f64 {

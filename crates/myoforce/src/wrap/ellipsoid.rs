@@ -22,7 +22,7 @@
 //!    499 segments), its length the polyline's; with a quadrant, a path that starts backwards
 //!    goes round the far side instead.
 
-use super::{dsign, Quadrant, WrapOutcome, Wrapping};
+use super::{dsign, unit_or_zero, Quadrant, WrapOutcome, Wrapping};
 use nalgebra::{Matrix4, Vector3, Vector4};
 use std::f64::consts::PI;
 
@@ -37,15 +37,6 @@ const SV_BOUNDARY_BLEND: f64 = 0.3;
 const ROUNDOFF: f64 = 2e-13;
 /// m, the chord per surface segment
 const SEGMENT: f64 = 0.001;
-
-fn unit_or_zero(v: V3) -> V3 {
-    let n = v.norm();
-    if n > 0.0 {
-        v / n
-    } else {
-        V3::zeros()
-    }
-}
 
 /// The point of the ellipse (x/a)^2 + (y/b)^2 = 1 closest to (u, v) (Eberly's Newton
 /// iteration, the points near the axes separately).
