@@ -2,22 +2,11 @@
 //! built-in model that is then built.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use myoforce_fuzz::{check_model_error, check_osim_error};
+use myoforce_fuzz::{check_model_error, check_osim_error, skeleton};
 use myoforce_osim::actuators::parse_actuators;
 use std::path::Path;
 
 const FILE: &str = "fuzz/input_actuators.xml";
-
-/// The built-in lower limb without its muscles and reserves, read once.
-fn skeleton() -> &'static myoforce::ModelBuilder {
-    static SKELETON: std::sync::OnceLock<myoforce::ModelBuilder> = std::sync::OnceLock::new();
-    SKELETON.get_or_init(|| {
-        let mut b = myoforce_io::builtin::lower_limb("HSR").expect("built-in model");
-        b.muscles.clear();
-        b.reserves.clear();
-        b
-    })
-}
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);

@@ -3,24 +3,13 @@
 //! analysed at its zero pose.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use myoforce_fuzz::{build_and_evaluate, check_model_error, check_toml_error, split};
+use myoforce_fuzz::{build_and_evaluate, check_model_error, check_toml_error, skeleton, split};
 use myoforce_io::model_toml::{add_muscles, parse_model, ModelFileError};
 use myoforce_io::storage::Storage;
 use std::path::Path;
 
 const FILE: &str = "fuzz/input.toml";
 const DATA: &str = "fuzz/input_grf.mot";
-
-/// The built-in lower limb without its muscles and reserves, read once.
-fn skeleton() -> &'static myoforce::ModelBuilder {
-    static SKELETON: std::sync::OnceLock<myoforce::ModelBuilder> = std::sync::OnceLock::new();
-    SKELETON.get_or_init(|| {
-        let mut b = myoforce_io::builtin::lower_limb("HSR").expect("built-in model");
-        b.muscles.clear();
-        b.reserves.clear();
-        b
-    })
-}
 
 fuzz_target!(|data: &[u8]| {
     let (toml, table) = split(data);

@@ -47,6 +47,7 @@ pub fn check_osim_error(e: &OsimError, file: &str, data_file: Option<&str>) {
     let msg = e.to_string();
     match e {
         OsimError::Io { .. } => panic!("I/O error from text: {msg}"),
+        OsimError::Trial { .. } => panic!("a trial's error from a reader: {msg}"),
         OsimError::Xml { path, message } => {
             assert_eq!(path, Path::new(file), "{msg}");
             assert!(
@@ -134,4 +135,16 @@ pub fn build_and_evaluate(builder: &ModelBuilder) -> Result<(), myoforce::ModelE
         myoforce::muscles::columns(&model, &mut ws);
     }
     Ok(())
+}
+
+/// The built-in lower limb without its muscles and reserves, read once: the skeleton the
+/// muscle-set and actuator targets add to.
+pub fn skeleton() -> &'static ModelBuilder {
+    static SKELETON: std::sync::OnceLock<ModelBuilder> = std::sync::OnceLock::new();
+    SKELETON.get_or_init(|| {
+        let mut b = myoforce_io::builtin::lower_limb("HSR").expect("built-in model");
+        b.muscles.clear();
+        b.reserves.clear();
+        b
+    })
 }
