@@ -177,3 +177,54 @@ fn external_loads_identifiers_must_match_three_columns() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A trial's motion without the model's coordinate: held at its default value (OpenSim's
+/// rule), and a missing motion file is named.
+#[test]
+fn a_trial_holds_missing_coordinates_and_names_a_missing_motion() {
+    use myoforce_osim::{load_trial, TrialFiles};
+    let dir = std::env::temp_dir().join(format!("myoforce-osim-trial-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = model("1.0", "PinJoint", "ground_offset").replace(
+        "<default_value>0</default_value>",
+        "<default_value>0.3</default_value>",
+    );
+    std::fs::write(dir.join("pin.osim"), text).unwrap();
+    let mut motion = String::from("walk\ninDegrees=no\nendheader\ntime\tother\n");
+    for k in 0..11 {
+        motion.push_str(&format!("{}\t{}\n", 0.1 * k as f64, k));
+    }
+    std::fs::write(dir.join("walk.sto"), motion).unwrap();
+    let model_path = dir.join("pin.osim");
+    let motion_path = dir.join("walk.sto");
+    let trial = load_trial(
+        &TrialFiles {
+            model: &model_path,
+            motion: &motion_path,
+            external_loads: None,
+            actuators: &[],
+        },
+        &Default::default(),
+    )
+    .unwrap();
+    assert_eq!(trial.held_coordinates, vec![("q".to_string(), 0.3)]);
+    assert_eq!(trial.drivers.n_frames(), 11);
+    for f in 0..11 {
+        assert_eq!(trial.drivers.q[f], 0.3);
+        assert_eq!(trial.drivers.qd[f], 0.0);
+    }
+    let missing = dir.join("no_such_motion.sto");
+    let e = load_trial(
+        &TrialFiles {
+            model: &model_path,
+            motion: &missing,
+            external_loads: None,
+            actuators: &[],
+        },
+        &Default::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    has_all(&e, &["no_such_motion.sto"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
