@@ -6,8 +6,6 @@
 //! is tested in muscle_wrapping.rs and path_sweeps.rs); skipped, with a message, where they or
 //! `../shared/data` are absent.
 
-use myoforce::muscles;
-
 mod common;
 
 /// m: lengths and moment arms
@@ -21,48 +19,16 @@ fn gait2392_path_lengths_and_moment_arms_match_opensim() {
     ) else {
         return;
     };
-    let (model, reference, muscle_names) = (&case.model, &case.reference, &case.muscle_names);
-    let (mut ws, mut arms) = case.workspace();
-    assert!(muscle_names.len() >= 6);
-    let (mut worst_length, mut worst_arm) = (0.0f64, 0.0f64);
-    let mut compared = 0;
-    for row in 0..reference.times.len() {
-        case.pose(&mut ws, row);
-        for name in muscle_names {
-            let m = model
-                .muscles
-                .iter()
-                .position(|x| &x.name == name)
-                .unwrap_or_else(|| panic!("muscle '{name}' converted"));
-            let want = reference.column(&format!("{name}_length")).unwrap()[row];
-            let err = (ws.muscle_length[m] - want).abs();
-            worst_length = worst_length.max(err);
-            assert!(
-                err < TOLERANCE,
-                "row {row}: {name} length {} vs OpenSim {want}",
-                ws.muscle_length[m]
-            );
-        }
-        for label in &reference.labels {
-            let Some((name, coord)) = label.split_once("_arm_") else {
-                continue;
-            };
-            let c = model.coordinate_index(coord).unwrap();
-            muscles::moment_arms(&mut ws, c, &mut arms);
-            let m = model.muscles.iter().position(|x| x.name == name).unwrap();
-            let want = reference.column(label).unwrap()[row];
-            let err = (arms[m] - want).abs();
-            worst_arm = worst_arm.max(err);
-            assert!(
-                err < TOLERANCE,
-                "row {row}: {name} moment arm about {coord} {} vs OpenSim {want}",
-                arms[m]
-            );
-            compared += 1;
-        }
-    }
+    assert!(case.muscle_names.len() >= 6);
+    let c = case.compare(TOLERANCE, |m, coord| format!("{m}_arm_{coord}"));
     println!(
-        "{} poses, {compared} moment arms: worst length error {worst_length:.2e} m, worst moment arm error {worst_arm:.2e} m",
-        reference.times.len()
+        "{} poses, {} moment arms: worst length error {:.2e} m ({}), worst moment arm error {:.2e} m ({})",
+        case.reference.times.len(),
+        c.compared,
+        c.worst_length.0,
+        c.worst_length.1,
+        c.worst_arm.0,
+        c.worst_arm.1
     );
+    c.assert_within_tolerance();
 }

@@ -8,7 +8,6 @@
 use myoforce::{kinematics, muscles, Workspace};
 use myoforce_io::storage::Storage;
 use myoforce_osim::{load_model, ConversionOptions};
-use std::path::{Path, PathBuf};
 
 mod common;
 
@@ -27,89 +26,32 @@ fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
     ) else {
         return;
     };
-    let (model, reference, muscle_names) = (&case.model, &case.reference, &case.muscle_names);
-    let (mut ws, mut arms) = case.workspace();
+    let (model, muscle_names) = (&case.model, &case.muscle_names);
     assert!(muscle_names.len() >= 15, "{muscle_names:?}");
-    let index = |name: &str| {
-        let m = model
-            .muscles
-            .iter()
-            .position(|x| x.name == name)
-            .unwrap_or_else(|| panic!("muscle '{name}' converted"));
-        assert!(!model.muscle_wraps[m].is_empty(), "{name} wraps");
-        m
-    };
-    let (mut worst_length, mut worst_arm) = ((0.0f64, String::new()), (0.0f64, String::new()));
-    let mut failures = Vec::new();
-    // per muscle: worst length and moment arm errors
-    let mut per_muscle: Vec<(String, f64, f64, f64)> = muscle_names
-        .iter()
-        .map(|n| (n.clone(), 0.0, 0.0, 0.0))
-        .collect();
-    let mut compared = 0;
-    for row in 0..reference.times.len() {
-        case.pose(&mut ws, row);
-        for name in muscle_names {
-            let m = index(name);
-            let want = reference.column(&format!("{name}_length")).unwrap()[row];
-            let err = (ws.muscle_length[m] - want).abs();
-            let e = per_muscle.iter_mut().find(|x| &x.0 == name).unwrap();
-            e.1 = e.1.max(err);
-            if err > worst_length.0 {
-                worst_length = (err, format!("{name} at row {row}"));
-            }
-            if err >= TOLERANCE {
-                failures.push(format!(
-                    "row {row}: {name} length {} vs OpenSim {want}",
-                    ws.muscle_length[m]
-                ));
-            }
-        }
-        for label in &reference.labels {
-            let Some((name, coord)) = label.split_once("_arm_") else {
-                continue;
-            };
-            let c = model.coordinate_index(coord).unwrap();
-            muscles::moment_arms(&mut ws, c, &mut arms);
-            let m = index(name);
-            let dl_dq = reference.column(label).unwrap()[row];
-            let want = reference.column(&format!("{name}_solver_{coord}")).unwrap()[row];
-            let err = (arms[m] - want).abs();
-            let e = per_muscle.iter_mut().find(|x| x.0 == name).unwrap();
-            e.2 = e.2.max(err);
-            e.3 = e.3.max((arms[m] - dl_dq).abs());
-            if err > worst_arm.0 {
-                worst_arm = (err, format!("{name} about {coord} at row {row}"));
-            }
-            if err >= TOLERANCE {
-                failures.push(format!(
-                    "row {row}: {name} moment arm about {coord} {} vs OpenSim {want}",
-                    arms[m]
-                ));
-            }
-            compared += 1;
-        }
+    for name in muscle_names {
+        assert!(
+            !model.muscle_wraps[case.muscle(name)].is_empty(),
+            "{name} wraps"
+        );
     }
+    // against OpenSim's MomentArmSolver; the `_arm_` columns (-dl/dq) only reported
+    let c = case.compare(TOLERANCE, |m, coord| format!("{m}_solver_{coord}"));
     println!(
-        "{} poses, {} muscles, {compared} moment arms: worst length error {:.2e} m ({}), worst moment arm error {:.2e} m ({})",
-        reference.times.len(),
+        "{} poses, {} muscles, {} moment arms: worst length error {:.2e} m ({}), worst moment arm error {:.2e} m ({})",
+        case.reference.times.len(),
         muscle_names.len(),
-        worst_length.0,
-        worst_length.1,
-        worst_arm.0,
-        worst_arm.1
+        c.compared,
+        c.worst_length.0,
+        c.worst_length.1,
+        c.worst_arm.0,
+        c.worst_arm.1
     );
-    for (name, l, a, solver) in &per_muscle {
+    for (name, l, a, solver) in &c.per_muscle {
         println!(
             "  {name}: worst length error {l:.2e} m, moment arm {a:.2e} m (vs -dl/dq: {solver:.2e} m)"
         );
     }
-    assert!(
-        failures.is_empty(),
-        "{} of the values differ from OpenSim beyond their tolerance:\n{}",
-        failures.len(),
-        failures[..failures.len().min(40)].join("\n")
-    );
+    c.assert_within_tolerance();
 }
 
 /// A pin about z at the origin, a path from ground to the arm over each of seven wrap objects
@@ -118,11 +60,7 @@ fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
 /// lengths and moment arms (OpenSim's MomentArmSolver) per muscle, to 0.1 mm.
 #[test]
 fn pulley_wraps_over_spheres_and_cylinders_match_opensim() {
-    let refs = std::env::var_os("MYOFORCE_OPENSIM_REFERENCES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/opensim-references")
-        });
+    let refs = common::references();
     let (osim, sto) = (
         refs.join("wrap_pulley_opensim4.6.osim"),
         refs.join("wrap_pulley_opensim4.6.sto"),

@@ -11,10 +11,7 @@ pub mod paths;
 pub fn data_and_reference(name: &str) -> Option<(PathBuf, PathBuf)> {
     let here = Path::new(env!("CARGO_MANIFEST_DIR"));
     let root = here.join("../../../shared/data");
-    let refs = std::env::var_os("MYOFORCE_OPENSIM_REFERENCES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| here.join("../../target/opensim-references"));
-    let path = refs.join(name);
+    let path = references().join(name);
     if !root.is_dir() || !path.exists() {
         println!(
             "SKIPPED: needs {} and OpenSim 4.6's {} (run `python3 tools/opensim_references.py` with `pip install opensim numpy`)",
@@ -24,6 +21,15 @@ pub fn data_and_reference(name: &str) -> Option<(PathBuf, PathBuf)> {
         return None;
     }
     Some((root, path))
+}
+
+/// The folder of OpenSim's results made on this machine.
+pub fn references() -> PathBuf {
+    std::env::var_os("MYOFORCE_OPENSIM_REFERENCES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/opensim-references")
+        })
 }
 
 /// The shared data folder, or `None` (with a printed message) where it is absent.

@@ -15,6 +15,20 @@ pub struct PathCase {
     pub muscle_names: Vec<String>,
 }
 
+/// The model's paths against the table over all its rows.
+pub struct PathComparison {
+    /// moment arms compared
+    pub compared: usize,
+    /// m, and where
+    pub worst_length: (f64, String),
+    pub worst_arm: (f64, String),
+    /// per muscle of the table: the worst length and moment arm differences, and the worst
+    /// difference of the moment arm from the table's `_arm_` column (m)
+    pub per_muscle: Vec<(String, f64, f64, f64)>,
+    /// every value that differs by `tol` or more
+    pub failures: Vec<String>,
+}
+
 /// The model `osim` (under the shared data folder) and OpenSim's table `reference`, `None`
 /// with a printed message where either is absent.
 pub fn path_case(reference: &str, osim: &str) -> Option<PathCase> {
@@ -43,6 +57,15 @@ impl PathCase {
         )
     }
 
+    /// The index of the converted muscle `name`.
+    pub fn muscle(&self, name: &str) -> usize {
+        self.model
+            .muscles
+            .iter()
+            .position(|x| x.name == name)
+            .unwrap_or_else(|| panic!("muscle '{name}' converted"))
+    }
+
     /// The pose of the table's row `row` at rest (coordinates it lacks at 0), its kinematics
     /// and muscle paths computed into `ws`.
     pub fn pose(&self, ws: &mut Workspace, row: usize) {
@@ -53,5 +76,80 @@ impl PathCase {
         }
         kinematics::analyse(&self.model, ws).unwrap();
         muscles::columns(&self.model, ws);
+    }
+
+    /// Every row's lengths (`<muscle>_length`) and moment arms against the table, to `tol`
+    /// (m): the moment arm about each coordinate of a `<muscle>_arm_<coordinate>` label
+    /// against the table's column `arm_column(muscle, coordinate)`.
+    pub fn compare(&self, tol: f64, arm_column: impl Fn(&str, &str) -> String) -> PathComparison {
+        let (model, reference) = (&self.model, &self.reference);
+        let (mut ws, mut arms) = self.workspace();
+        let mut c = PathComparison {
+            compared: 0,
+            worst_length: (0.0, String::new()),
+            worst_arm: (0.0, String::new()),
+            per_muscle: self
+                .muscle_names
+                .iter()
+                .map(|n| (n.clone(), 0.0, 0.0, 0.0))
+                .collect(),
+            failures: Vec::new(),
+        };
+        for row in 0..reference.times.len() {
+            self.pose(&mut ws, row);
+            for name in &self.muscle_names {
+                let m = self.muscle(name);
+                let want = reference.column(&format!("{name}_length")).unwrap()[row];
+                let err = (ws.muscle_length[m] - want).abs();
+                let e = c.per_muscle.iter_mut().find(|x| &x.0 == name).unwrap();
+                e.1 = e.1.max(err);
+                if err > c.worst_length.0 {
+                    c.worst_length = (err, format!("{name} at row {row}"));
+                }
+                if err >= tol {
+                    c.failures.push(format!(
+                        "row {row}: {name} length {} vs OpenSim {want}",
+                        ws.muscle_length[m]
+                    ));
+                }
+            }
+            for label in &reference.labels {
+                let Some((name, coord)) = label.split_once("_arm_") else {
+                    continue;
+                };
+                let k = model.coordinate_index(coord).unwrap();
+                muscles::moment_arms(&mut ws, k, &mut arms);
+                let m = self.muscle(name);
+                let arm_column_value = reference.column(label).unwrap()[row];
+                let want = reference.column(&arm_column(name, coord)).unwrap()[row];
+                let err = (arms[m] - want).abs();
+                let e = c.per_muscle.iter_mut().find(|x| x.0 == name).unwrap();
+                e.2 = e.2.max(err);
+                e.3 = e.3.max((arms[m] - arm_column_value).abs());
+                if err > c.worst_arm.0 {
+                    c.worst_arm = (err, format!("{name} about {coord} at row {row}"));
+                }
+                if err >= tol {
+                    c.failures.push(format!(
+                        "row {row}: {name} moment arm about {coord} {} vs OpenSim {want}",
+                        arms[m]
+                    ));
+                }
+                c.compared += 1;
+            }
+        }
+        c
+    }
+}
+
+impl PathComparison {
+    /// Fails with the values beyond the tolerance (the first 40).
+    pub fn assert_within_tolerance(&self) {
+        assert!(
+            self.failures.is_empty(),
+            "{} of the values differ from OpenSim beyond their tolerance:\n{}",
+            self.failures.len(),
+            self.failures[..self.failures.len().min(40)].join("\n")
+        );
     }
 }
