@@ -4,7 +4,7 @@
 //! loads resampled at the analysed frames the way OpenSim interpolates them.
 
 use crate::tree::OsimModel;
-use crate::{ConversionOptions, OsimError};
+use crate::{ConversionOptions, ConversionReport, OsimError};
 use myoforce::drivers::{self, CoordinateSeries, DriverOptions, Drivers};
 use myoforce::loads::{self, LoadTable};
 use myoforce::{Model, ModelBuilder};
@@ -33,24 +33,36 @@ pub struct Trial {
     pub loads: LoadTable,
     /// the coordinates the motion lacks, held at their default value (rad, m)
     pub held_coordinates: Vec<(String, f64)>,
+    /// the OpenSim model as read
+    pub osim: OsimModel,
+    /// what the model's conversion left out or noted
+    pub model_report: ConversionReport,
+    /// the same for the external loads and for each actuator file
+    pub loads_report: Option<ConversionReport>,
+    pub actuator_reports: Vec<ConversionReport>,
 }
 
 /// Reads and assembles a trial with the default conversion; `opts` are used as given (`myoforce
 /// run` gives an OpenSim model OpenSim's coordinate filter). Errors name the file.
 pub fn load_trial(files: &TrialFiles, opts: &DriverOptions) -> Result<Trial, OsimError> {
-    let (mut builder, _, osim) = crate::load_model(files.model, &ConversionOptions::default())?;
+    let (mut builder, model_report, osim) =
+        crate::load_model(files.model, &ConversionOptions::default())?;
     let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
     let mut opensim_loads = Vec::new();
+    let mut loads_report = None;
     if let Some(path) = files.external_loads {
-        let (specs, _) = crate::load_external_loads(path, None, &bodies)?;
+        let (specs, report) = crate::load_external_loads(path, None, &bodies)?;
         for l in specs {
             opensim_loads.push(l.name.clone());
             builder.external_load(l);
         }
+        loads_report = Some(report);
     }
+    let mut actuator_reports = Vec::new();
     for path in files.actuators {
-        let (file, _) = crate::read_actuators(path)?;
+        let (file, report) = crate::read_actuators(path)?;
         file.add_to(&mut builder);
+        actuator_reports.push(report);
     }
     let build = |b: &ModelBuilder| {
         b.build().map_err(|error| OsimError::Model {
@@ -83,6 +95,10 @@ pub fn load_trial(files: &TrialFiles, opts: &DriverOptions) -> Result<Trial, Osi
         drivers: d,
         loads: l,
         held_coordinates,
+        osim,
+        model_report,
+        loads_report,
+        actuator_reports,
     })
 }
 

@@ -16,13 +16,12 @@
 //! median over all frames and actuators. No muscle of this model wraps (its muscles have
 //! no PathWrapSet entries), so none is excluded.
 
-use myoforce::drivers::{self, Derivatives, DriverOptions, LowpassFilter};
+use myoforce::drivers::{Derivatives, DriverOptions, LowpassFilter};
 use myoforce::optimization::{self, Shift, Status};
 use myoforce::recruit::RecruitSettings;
-use myoforce::{loads, Workspace};
-use myoforce_io::{motion, storage::Storage};
-use myoforce_osim::loads::resample_like_opensim;
-use myoforce_osim::{load_external_loads, load_model, read_actuators, ConversionOptions};
+use myoforce::Workspace;
+use myoforce_io::storage::Storage;
+use myoforce_osim::{load_trial, TrialFiles};
 use std::path::PathBuf;
 
 mod common;
@@ -45,47 +44,42 @@ fn dirs() -> Option<(PathBuf, PathBuf)> {
 fn gait10dof18musc_static_optimization_matches_opensim() {
     let Some((data, refs)) = dirs() else { return };
     let so_dir = data.join("WorkingWithStaticOptimizationTutorial");
-    let (mut builder, report, osim) = load_model(
-        &so_dir.join("subject01.osim"),
-        &ConversionOptions::default(),
+    let trial = load_trial(
+        &TrialFiles {
+            model: &so_dir.join("subject01.osim"),
+            motion: &data.join("subject01_walk_IK.mot"),
+            external_loads: Some(&data.join("subject01_walk_grf.xml")),
+            actuators: &[&so_dir.join("gait10dof18musc_Strong_actuators.xml")],
+        },
+        &DriverOptions {
+            derivatives: Derivatives::Spline,
+            lowpass_hz: Some(6.0),
+            lowpass_filter: LowpassFilter::OpenSim,
+            from: Some(0.4 - 1e-4),
+            to: Some(1.6 + 1e-4),
+            step: None,
+        },
     )
     .unwrap();
-    for u in &report.unconverted {
+    for u in &trial.model_report.unconverted {
         println!("  not converted: {u}");
     }
-    let wrapping: Vec<&str> = osim
+    let wrapping: Vec<&str> = trial
+        .osim
         .muscles
         .iter()
         .filter(|m| !m.wraps.is_empty())
         .map(|m| m.name.as_str())
         .collect();
     println!("muscles with wrap objects (excluded): {wrapping:?}");
-    let (actuators, areport) =
-        read_actuators(&so_dir.join("gait10dof18musc_Strong_actuators.xml")).unwrap();
+    let areport = &trial.actuator_reports[0];
     assert!(areport.unconverted.is_empty(), "{areport}");
-    actuators.add_to(&mut builder);
-    let bodies: Vec<String> = builder.bodies.iter().map(|b| b.name.clone()).collect();
-    let (specs, _) =
-        load_external_loads(&data.join("subject01_walk_grf.xml"), None, &bodies).unwrap();
-    let skeleton = builder.build().unwrap();
-    let motion_path = data.join("subject01_walk_IK.mot");
-    let table = Storage::read(&motion_path).unwrap();
-    let series =
-        motion::coordinate_series(&skeleton, &table, motion::in_degrees(&table, &motion_path));
-    let opts = DriverOptions {
-        derivatives: Derivatives::Spline,
-        lowpass_hz: Some(6.0),
-        lowpass_filter: LowpassFilter::OpenSim,
-        from: Some(0.4 - 1e-4),
-        to: Some(1.6 + 1e-4),
-        step: None,
-    };
-    let d = drivers::prepare(&skeleton, &series, &opts).unwrap();
-    for l in specs {
-        builder.external_load(resample_like_opensim(&l, &d.times).unwrap());
-    }
-    let model = builder.build().unwrap();
-    let table_l = loads::sample(&model, &d.times).unwrap();
+    assert!(
+        trial.held_coordinates.is_empty(),
+        "{:?}",
+        trial.held_coordinates
+    );
+    let (model, d, table_l) = (trial.model, trial.drivers, trial.loads);
     let mut ws = Workspace::new(&model);
     let settings = RecruitSettings::default();
     let res = optimization::run(
