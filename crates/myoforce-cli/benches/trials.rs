@@ -1,19 +1,20 @@
 //! Whole-trial benchmarks: the built-in lower limb (47 muscle elements of Tab A.6) over its
 //! 201-frame gait cycle, every criterion of the dissertation's Tab 3.3, and classic inverse
-//! dynamics; the OpenSim gait2392 Static Optimization case of ../shared/data (skipped with a
-//! message where absent). The recruitment alone (every frame's problem built beforehand,
+//! dynamics; the OpenSim gait2392 and gait10dof18musc Static Optimization cases of
+//! ../shared/data (p = 2, skipped with a message where absent). The recruitment alone (every frame's problem built beforehand,
 //! solved in sequence with the previous frame's solution as the warm start, as the trial
 //! loop does) separates it from the mechanics. The process's peak resident memory is
 //! printed at the end.
 
 use criterion::{criterion_group, criterion_main, Criterion as Bench};
-use myoforce::drivers;
+use myoforce::drivers::{self, Drivers};
+use myoforce::loads::LoadTable;
 use myoforce::optimization::{self, Shift};
 use myoforce::recruit::{
     self, Criterion, Design, Problem, RecruitSettings, RecruitWorkspace, Scaling, Solution,
 };
 use myoforce::{
-    equilibrium, inverse_dynamics, kinematics, loads, muscles, reactions, reduce, Workspace,
+    equilibrium, inverse_dynamics, kinematics, loads, muscles, reactions, reduce, Model, Workspace,
 };
 
 #[path = "../../myoforce-osim/tests/common/trials.rs"]
@@ -173,13 +174,20 @@ fn bench_trials(c: &mut Bench) {
 }
 
 fn bench_gait2392(c: &mut Bench) {
-    let Some((model, d, l)) = trials::gait2392() else {
-        return;
-    };
+    if let Some(t) = trials::gait2392() {
+        bench_opensim_trial(c, "gait2392", t);
+    }
+    if let Some(t) = trials::gait10dof18musc() {
+        bench_opensim_trial(c, "gait10dof18musc", t);
+    }
+}
+
+/// A whole OpenSim trial with p = 2 (activations), and its recruitment alone.
+fn bench_opensim_trial(c: &mut Bench, name: &str, (model, d, l): (Model, Drivers, LoadTable)) {
     let mut ws = Workspace::new(&model);
     let shift = Shift::none(model.muscles.len());
     let settings = RecruitSettings::default();
-    let mut group = c.benchmark_group("gait2392, 151 frames");
+    let mut group = c.benchmark_group(format!("{name}, {} frames", d.n_frames()));
     group.sample_size(10);
     group.bench_function("quadratic, activations", |b| {
         b.iter(|| optimization::run(&model, &d, &l, &settings, &shift, &mut ws))

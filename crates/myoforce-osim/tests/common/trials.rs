@@ -1,8 +1,9 @@
 //! The trials the mechanics tests and the benchmarks run: the built-in lower limb over its demo
 //! gait cycle, and the JointReactionTutorial's gait2392 Static Optimization trial (92 muscles,
 //! 23 DOF, weak pelvis residuals, 0.5-1.999 s, every 10th frame, no filter: the case
-//! `tools/side_by_side.py` times against OpenSim), `None` with a message where ../shared/data
-//! is absent.
+//! `tools/side_by_side.py` times against OpenSim) and the gait10dof18musc Static Optimization
+//! tutorial's trial (18 muscles, every frame of the walk, no filter: the script's other case),
+//! `None` with a message where ../shared/data is absent.
 #![allow(dead_code)]
 
 use myoforce::drivers::{self, DriverOptions, Drivers};
@@ -60,4 +61,33 @@ pub fn gait2392_in(root: &Path) -> (Model, Drivers, LoadTable) {
         trial.held_coordinates
     );
     (trial.model, trial.drivers, trial.loads)
+}
+
+/// The folder of the gait10dof18musc trial in the shared data folder.
+pub const GAIT10DOF18MUSC: &str = "osm-Gait10dof18musc";
+
+/// The gait10dof18musc trial from ../shared/data (the tutorial's model with its strong
+/// actuators, the walk's IK and ground reactions, every frame), `None` (with a printed
+/// message) where it is absent.
+pub fn gait10dof18musc() -> Option<(Model, Drivers, LoadTable)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data")
+        .join(GAIT10DOF18MUSC);
+    if !dir.is_dir() {
+        println!("SKIPPED: {} is absent", dir.display());
+        return None;
+    }
+    let so = dir.join("WorkingWithStaticOptimizationTutorial");
+    let trial = load_trial(
+        &TrialFiles {
+            model: &so.join("subject01.osim"),
+            motion: &dir.join("subject01_walk_IK.mot"),
+            external_loads: Some(&dir.join("subject01_walk_grf.xml")),
+            actuators: &[&so.join("gait10dof18musc_Strong_actuators.xml")],
+        },
+        &DriverOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("gait10dof18musc trial: {e}"));
+    assert_eq!(trial.model.muscles.len(), 18);
+    Some((trial.model, trial.drivers, trial.loads))
 }
