@@ -121,7 +121,7 @@ impl Storage {
             if l.trim_ascii().is_empty() {
                 continue;
             }
-            let mut fields = l.split_ascii_whitespace();
+            let mut fields = fields(l);
             let line = i + 1;
             let mut parse = |what: &str| -> Result<f64, StorageError> {
                 let f = fields.next().ok_or_else(|| {
@@ -180,6 +180,28 @@ impl Storage {
     pub fn is_repeated(&self, label: &str) -> bool {
         self.labels.iter().filter(|l| *l == label).count() > 1
     }
+}
+
+/// The fields of a row: the runs of bytes between ASCII spaces, tabs and carriage returns
+/// (what Storage files separate their values with).
+fn fields(line: &str) -> impl Iterator<Item = &str> {
+    let bytes = line.as_bytes();
+    let separator = |b: u8| b == b' ' || b == b'\t' || b == b'\r' || b == b'\x0c';
+    let mut at = 0;
+    std::iter::from_fn(move || {
+        while at < bytes.len() && separator(bytes[at]) {
+            at += 1;
+        }
+        if at == bytes.len() {
+            return None;
+        }
+        let start = at;
+        while at < bytes.len() && !separator(bytes[at]) {
+            at += 1;
+        }
+        // the separators are ASCII, so both ends are character boundaries
+        line.get(start..at)
+    })
 }
 
 /// A table to write in Storage format.
@@ -324,6 +346,16 @@ mod tests {
         assert_eq!(s.labels.len(), n + 1);
         assert!(s.is_repeated("c7") && s.column("c7").is_none());
         assert!(!s.is_repeated("c8") && s.column("c8").is_some());
+    }
+
+    /// Rows separated by tabs, runs of spaces and CRLF line ends, as OpenSim and
+    /// spreadsheets write them.
+    #[test]
+    fn fields_split_on_spaces_tabs_and_carriage_returns() {
+        let text = "x\r\nendheader\r\ntime\tq\tr\r\n0\t  1.5 \t-2e-3\r\n 0.01   2\t\t3 \r\n";
+        let s = Storage::parse(text, Path::new("m.mot")).unwrap();
+        assert_eq!(s.times, vec![0.0, 0.01]);
+        assert_eq!(s.columns, vec![vec![1.5, 2.0], vec![-2e-3, 3.0]]);
     }
 
     #[test]
