@@ -175,26 +175,40 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// The Gram matrix A A^T (m x m, both triangles, column-major) of the column-major `a`
 /// (m rows, `a.len() / m` columns) as the sum of the columns' outer products over their
-/// nonzero entries only: a column of C_red N is zero on the coordinates of the joints its
-/// actuator does not span, so most products are skipped. `nonzeros` is scratch (its
-/// capacity m is reused); allocates only when `g` or `nonzeros` must grow.
+/// nonzero entries only ([`add_outer_lower`]): a column of C_red N is zero on the
+/// coordinates of the joints its actuator does not span, so most products are skipped.
+/// `nonzeros` is scratch; allocates only when `g` or `nonzeros` must grow.
 pub fn gram(a: &[f64], m: usize, nonzeros: &mut Vec<(usize, f64)>, g: &mut Vec<f64>) {
     g.clear();
     g.resize(m * m, 0.0);
     for col in a.chunks_exact(m) {
-        nonzeros.clear();
-        nonzeros.extend(col.iter().copied().enumerate().filter(|(_, v)| *v != 0.0));
-        for (p, &(j, vj)) in nonzeros.iter().enumerate() {
-            let gj = &mut g[j * m..(j + 1) * m];
-            for &(k, vk) in &nonzeros[p..] {
-                gj[k] += vj * vk;
-            }
-        }
+        nonzeros_of(col, nonzeros);
+        add_outer_lower(g, m, 1.0, nonzeros);
     }
     // the lower triangle holds the sums; mirror it
     for j in 0..m {
         for k in j + 1..m {
             g[k * m + j] = g[j * m + k];
+        }
+    }
+}
+
+/// The nonzero entries (row, value) of `col`, in row order, into `out`.
+#[inline]
+pub fn nonzeros_of(col: &[f64], out: &mut Vec<(usize, f64)>) {
+    out.clear();
+    out.extend(col.iter().copied().enumerate().filter(|(_, v)| *v != 0.0));
+}
+
+/// G += w c c^T on the lower triangle of the column-major m x m `g` (G_kj at g[j m + k],
+/// k >= j), for a column c given by its nonzero entries in row order ([`nonzeros_of`]).
+#[inline]
+pub fn add_outer_lower(g: &mut [f64], m: usize, w: f64, nonzeros: &[(usize, f64)]) {
+    for (p, &(j, vj)) in nonzeros.iter().enumerate() {
+        let wj = w * vj;
+        let gj = &mut g[j * m..(j + 1) * m];
+        for &(k, vk) in &nonzeros[p..] {
+            gj[k] += wj * vk;
         }
     }
 }

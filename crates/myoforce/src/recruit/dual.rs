@@ -37,6 +37,7 @@
 //! first frame it allocates nothing.
 
 use super::{Criterion, Problem, Solution};
+use crate::dense::{self, dot};
 
 /// Newton iterations before giving up
 const MAX_ITERATIONS: usize = 60;
@@ -204,8 +205,8 @@ pub struct DualWorkspace {
     /// in `h_free` / `h_clip`
     w: Vec<f64>,
     assigned: Vec<i8>,
-    /// weighted columns as rows (see `gram`)
-    bt: Vec<f64>,
+    /// a column's nonzero entries (see `gram`)
+    nonzeros: Vec<(usize, f64)>,
     /// `h` holds the factor of h_free + delta h_clip for this delta
     factored: Option<f64>,
     /// Newton iterations of the last call
@@ -246,24 +247,6 @@ fn amax(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |s, x| s.max(x.abs()))
 }
 
-/// a . b with four partial sums (so that it vectorizes).
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    let mut acc = [0.0f64; 4];
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
-}
-
 /// H += w col col^T (lower triangle, column-major: H_kj at h[j * m + k], k >= j).
 #[inline]
 fn rank_one(h: &mut [f64], m: usize, w: f64, col: &[f64]) {
@@ -277,44 +260,28 @@ fn rank_one(h: &mut [f64], m: usize, w: f64, col: &[f64]) {
 }
 
 /// The Newton matrices from scratch: `h_free` = sum over state 0 of w_i a_i a_i^T, `h_clip`
-/// over the others (lower triangles). The weighted columns are copied into `bt` as rows
-/// (sqrt(w_i) a_ji for row j), so that every entry is one contiguous dot product.
+/// over the others (lower triangles), each column over its nonzero entries
+/// ([`dense::add_outer_lower`]: a column of C_red N is zero on the joints its actuator does
+/// not span).
 fn gram(
     a: &[f64],
     m: usize,
     w: &[f64],
     state: &[i8],
-    bt: &mut Vec<f64>,
+    nonzeros: &mut Vec<(usize, f64)>,
     h_free: &mut [f64],
     h_clip: &mut [f64],
 ) {
-    let n = w.len();
-    let nf = state.iter().filter(|s| **s == 0).count();
-    let nc = n - nf;
-    bt.resize(m * n, 0.0);
-    let (free, clip) = bt.split_at_mut(m * nf);
-    let (mut qf, mut qc) = (0, 0);
+    h_free.fill(0.0);
+    h_clip.fill(0.0);
     for (i, col) in a.chunks_exact(m).enumerate() {
-        let s = w[i].sqrt();
-        if state[i] == 0 {
-            for j in 0..m {
-                free[j * nf + qf] = s * col[j];
-            }
-            qf += 1;
+        dense::nonzeros_of(col, nonzeros);
+        let h = if state[i] == 0 {
+            &mut *h_free
         } else {
-            for j in 0..m {
-                clip[j * nc + qc] = s * col[j];
-            }
-            qc += 1;
-        }
-    }
-    for (h, rows, len) in [(h_free, &*free, nf), (h_clip, &*clip, nc)] {
-        for j in 0..m {
-            let rj = &rows[j * len..(j + 1) * len];
-            for k in j..m {
-                h[j * m + k] = dot(rj, &rows[k * len..(k + 1) * len]);
-            }
-        }
+            &mut *h_clip
+        };
+        dense::add_outer_lower(h, m, w[i], nonzeros);
     }
 }
 
@@ -461,7 +428,7 @@ impl Dual<'_> {
             m,
             &ws.w,
             &ws.state,
-            &mut ws.bt,
+            &mut ws.nonzeros,
             &mut ws.h_free,
             &mut ws.h_clip,
         );
@@ -552,7 +519,7 @@ impl Dual<'_> {
             m,
             &ws.w,
             &ws.state,
-            &mut ws.bt,
+            &mut ws.nonzeros,
             &mut ws.h_free,
             &mut ws.h_clip,
         );
