@@ -65,7 +65,8 @@ const NEAR: f64 = 1e4;
 /// relative KKT residual a solution must reach
 pub(crate) const KKT_TOLERANCE: f64 = 1e-8;
 
-/// The term g of one actuator in the criterion (normalized, Eqn 2.21-2.22).
+/// The term g of one actuator in the criterion (normalized, Eqn 2.21-2.22). The exponents
+/// p = 2 and p = 3 of Tab 3.3 take closed forms (square and cube roots) instead of `powf`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Term {
     /// |x|^p; `inv` = 1 / (p - 1)
@@ -94,9 +95,15 @@ impl Term {
     fn argument(self, s: f64) -> f64 {
         match self {
             Term::Power { p: 2.0, .. } => 0.5 * s,
+            Term::Power { p: 3.0, .. } => s.signum() * (s.abs() / 3.0).sqrt(),
             Term::Power { p, inv } => s.signum() * (s.abs() / p).powf(inv),
             // |x| = sqrt(q / (1 + q)) written so that it neither overflows nor divides 0 by 0
             Term::Soft { p: 2.0, .. } => s.signum() / (1.0 + 1.0 / (s * s)).sqrt(),
+            Term::Soft { p: 3.0, .. } => {
+                let a = s.abs();
+                let q = a * a.sqrt();
+                s.signum() * (1.0 / (1.0 + 1.0 / q)).cbrt()
+            }
             Term::Soft { p, inv } => {
                 let q = s.abs().powf(inv);
                 s.signum() * (1.0 / (1.0 + 1.0 / q)).powf(1.0 / p)
@@ -108,7 +115,10 @@ impl Term {
     fn value(self, x: f64) -> f64 {
         match self {
             Term::Power { p: 2.0, .. } => x * x,
+            Term::Power { p: 3.0, .. } => x.abs() * x * x,
             Term::Power { p, .. } => x.abs().powf(p),
+            Term::Soft { p: 2.0, .. } => -(1.0 - x * x).max(0.0).sqrt(),
+            Term::Soft { p: 3.0, .. } => -(1.0 - x.abs() * x * x).max(0.0).cbrt(),
             Term::Soft { p, .. } => -(1.0 - x.abs().powf(p)).max(0.0).powf(1.0 / p),
         }
     }
@@ -119,7 +129,13 @@ impl Term {
         let (ax, s) = (x.abs(), x.signum());
         match self {
             Term::Power { p: 2.0, .. } => 2.0 * x,
+            Term::Power { p: 3.0, .. } => 3.0 * ax * x,
             Term::Power { p, .. } => p * ax.powf(p - 1.0) * s,
+            Term::Soft { p: 2.0, .. } => x / (1.0 - x * x).max(1e-300).sqrt(),
+            Term::Soft { p: 3.0, .. } => {
+                let c = (1.0 - ax * ax * ax).max(1e-300).cbrt();
+                ax * x / (c * c)
+            }
             Term::Soft { p, .. } => {
                 ax.powf(p - 1.0) * s * (1.0 - ax.powf(p)).max(1e-300).powf(1.0 / p - 1.0)
             }
@@ -141,7 +157,19 @@ impl Term {
     fn curvature(self, x: f64) -> f64 {
         match self {
             Term::Power { p: 2.0, .. } => 2.0,
+            Term::Power { p: 3.0, .. } => 6.0 * x.abs().max(MIN_ARGUMENT),
             Term::Power { p, .. } => p * (p - 1.0) * x.abs().max(MIN_ARGUMENT).powf(p - 2.0),
+            Term::Soft { p: 2.0, .. } => {
+                let ax = x.abs().max(MIN_ARGUMENT);
+                let rest = (1.0 - ax * ax).max(1e-12);
+                1.0 / (rest * rest.sqrt())
+            }
+            Term::Soft { p: 3.0, .. } => {
+                let ax = x.abs().max(MIN_ARGUMENT);
+                let rest = (1.0 - ax * ax * ax).max(1e-12);
+                let c = rest.cbrt();
+                2.0 * ax / (rest * c * c)
+            }
             Term::Soft { p, .. } => {
                 let ax = x.abs().max(MIN_ARGUMENT);
                 let rest = (1.0 - ax.powf(p)).max(1e-12);
@@ -947,6 +975,56 @@ mod tests {
                 }
             }
             assert_eq!(term.argument(0.0), 0.0);
+        }
+    }
+
+    /// The closed forms of p = 2 and p = 3 agree with the general ones to rounding.
+    #[test]
+    fn closed_forms_match_the_general_ones() {
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 1e-14 * a.abs().max(b.abs()),
+                "{what}: {a} vs {b}"
+            );
+        };
+        for p in [2.0, 3.0] {
+            let inv_power = 1.0 / (p - 1.0);
+            let inv_soft = p / (p - 1.0);
+            for s in [-7.5f64, -0.3, 1e-6, 0.02, 0.4, 2.5, 40.0] {
+                let power = (s.abs() / p).powf(inv_power).copysign(s);
+                close(Term::power(p).argument(s), power, "power argument");
+                let q = s.abs().powf(inv_soft);
+                let soft = (1.0 / (1.0 + 1.0 / q)).powf(1.0 / p).copysign(s);
+                close(Term::soft(p).argument(s), soft, "soft argument");
+            }
+            for x in [-0.9f64, -0.35, -1e-5, 0.05, 0.5, 0.8, 0.999] {
+                let (ax, sg) = (x.abs(), x.signum());
+                close(Term::power(p).value(x), ax.powf(p), "power value");
+                close(
+                    Term::power(p).slope(x),
+                    p * ax.powf(p - 1.0) * sg,
+                    "power slope",
+                );
+                let a = ax.max(MIN_ARGUMENT);
+                close(
+                    Term::power(p).curvature(x),
+                    p * (p - 1.0) * a.powf(p - 2.0),
+                    "power curvature",
+                );
+                let rest = 1.0 - ax.powf(p);
+                close(Term::soft(p).value(x), -rest.powf(1.0 / p), "soft value");
+                close(
+                    Term::soft(p).slope(x),
+                    ax.powf(p - 1.0) * sg * rest.powf(1.0 / p - 1.0),
+                    "soft slope",
+                );
+                let rest = (1.0 - a.powf(p)).max(1e-12);
+                close(
+                    Term::soft(p).curvature(x),
+                    (p - 1.0) * a.powf(p - 2.0) * rest.powf(1.0 / p - 2.0),
+                    "soft curvature",
+                );
+            }
         }
     }
 
