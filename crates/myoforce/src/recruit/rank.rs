@@ -14,12 +14,18 @@ pub(crate) fn row_compression(a: &DMatrix<f64>, rel_tol: f64) -> (DMatrix<f64>, 
     let (m, n) = a.shape();
     let mut w = a.clone();
     let mut qt = DMatrix::identity(m, m);
+    let mut v = vec![0.0; m];
     let mut first = 0.0;
     let mut rank = 0;
     for j in 0..m.min(n) {
+        let ws = w.as_mut_slice();
         let (mut best, mut best_norm) = (j, -1.0);
         for c in j..n {
-            let norm = w.view((j, c), (m - j, 1)).norm();
+            let norm = ws[c * m + j..(c + 1) * m]
+                .iter()
+                .map(|x| x * x)
+                .sum::<f64>()
+                .sqrt();
             if norm > best_norm {
                 (best, best_norm) = (c, norm);
             }
@@ -33,25 +39,33 @@ pub(crate) fn row_compression(a: &DMatrix<f64>, rel_tol: f64) -> (DMatrix<f64>, 
         {
             break;
         }
-        w.swap_columns(j, best);
+        if best != j {
+            for i in 0..m {
+                ws.swap(j * m + i, best * m + i);
+            }
+        }
         // Householder reflection H = I - 2 v v^T / v^T v mapping w[j.., j] to -+norm e1
-        let mut v = DVector::from_iterator(m - j, (j..m).map(|i| w[(i, j)]));
+        let v = &mut v[..m - j];
+        v.copy_from_slice(&ws[j * m + j..(j + 1) * m]);
         let alpha = if v[0] >= 0.0 { -best_norm } else { best_norm };
         v[0] -= alpha;
-        let vv = v.norm_squared();
+        let vv: f64 = v.iter().map(|x| x * x).sum();
         if vv > 0.0 {
-            for mat in [&mut w, &mut qt] {
-                let cols = mat.ncols();
-                for c in 0..cols {
-                    let mut dot = 0.0;
-                    for i in 0..m - j {
-                        dot += v[i] * mat[(j + i, c)];
-                    }
-                    let f = 2.0 * dot / vv;
-                    for i in 0..m - j {
-                        mat[(j + i, c)] -= f * v[i];
+            // (the columns of w before j are not read again)
+            let reflect = |col: &mut [f64]| {
+                let dot: f64 = v.iter().zip(&col[j..]).map(|(a, b)| a * b).sum();
+                let f = 2.0 * dot / vv;
+                if f != 0.0 {
+                    for (x, vi) in col[j..].iter_mut().zip(v.iter()) {
+                        *x -= f * vi;
                     }
                 }
+            };
+            for col in ws[j * m..].chunks_exact_mut(m) {
+                reflect(col);
+            }
+            for col in qt.as_mut_slice().chunks_exact_mut(m) {
+                reflect(col);
             }
         }
         rank = j + 1;

@@ -31,6 +31,9 @@ const REFACTOR: u32 = 40;
 const STALL: u32 = 30;
 /// Relative primal and dual tolerances.
 const TOL: f64 = 1e-9;
+/// Relative residual of B x_B = b - N x_N and B^T pi = c_B up to which the updated inverse
+/// is trusted at the optimum (else the basis is factored afresh).
+const ACCURATE: f64 = 1e-12;
 /// A min/max row whose slack is below this fraction of beta is kept for the next frame.
 const KEEP: f64 = 0.2;
 
@@ -111,18 +114,26 @@ impl Lp {
         self.up[j] = if up.is_finite() { up } else { big };
     }
 
+    /// Structural column j (j < n).
+    #[inline]
+    fn column(&self, j: usize) -> &[f64] {
+        &self.a.as_slice()[j * self.m..(j + 1) * self.m]
+    }
+
+    #[inline]
     fn dot(&self, j: usize, v: &[f64]) -> f64 {
         if j < self.n {
-            self.a.column(j).iter().zip(v).map(|(a, b)| a * b).sum()
+            self.column(j).iter().zip(v).map(|(a, b)| a * b).sum()
         } else {
             v[j - self.n]
         }
     }
 
     /// out += s a_j
+    #[inline]
     fn axpy(&self, j: usize, s: f64, out: &mut [f64]) {
         if j < self.n {
-            for (o, a) in out.iter_mut().zip(self.a.column(j).iter()) {
+            for (o, a) in out.iter_mut().zip(self.column(j)) {
                 *o += s * a;
             }
         } else {
@@ -450,20 +461,29 @@ impl Simplex {
         let mut rho = vec![0.0; lp.m];
         let mut alpha_row = vec![0.0; total];
         let mut work = vec![0.0; lp.m];
+        let mut col = vec![0.0; lp.m];
+        let mut cand: Vec<(f64, usize)> = Vec::with_capacity(total);
+        let mut flips: Vec<usize> = Vec::with_capacity(total);
         loop {
             if self.iterations >= max_iter {
                 return Outcome::Failed;
             }
             let bland = degenerate >= STALL;
             let Some((r, delta)) = self.leaving(lp, bland) else {
-                // optimal to the tolerances: check once more from a fresh factorization
+                // optimal to the tolerances: check once more with x_B and pi recomputed from
+                // the updated inverse, and from a fresh factorization where they do not
+                // satisfy B x_B = b - N x_N and B^T pi = c_B to rounding
                 if self.since_factor > 0 {
-                    if !self.factor(lp) {
-                        return Outcome::Failed;
-                    }
                     self.compute_primal(lp);
                     self.compute_dual(lp);
-                    self.since_factor = 0;
+                    if !self.accurate(lp) {
+                        if !self.factor(lp) {
+                            return Outcome::Failed;
+                        }
+                        self.compute_primal(lp);
+                        self.compute_dual(lp);
+                        self.since_factor = 0;
+                    }
                 }
                 if self.leaving(lp, false).is_some() {
                     continue;
@@ -513,7 +533,7 @@ impl Simplex {
             }
             let piv_tol = 1e-9 * amax.max(1e-300);
             // breakpoints (ratio, column)
-            let mut cand: Vec<(f64, usize)> = Vec::new();
+            cand.clear();
             for j in 0..total {
                 let a = alpha_row[j];
                 if a.abs() <= piv_tol {
@@ -573,15 +593,10 @@ impl Simplex {
                 return Outcome::Failed;
             };
             // flip the passed breakpoints (those before `first` in the long step)
-            let flips: Vec<usize> = if bland {
-                Vec::new()
-            } else {
-                cand[..first]
-                    .iter()
-                    .map(|c| c.1)
-                    .filter(|&j| j != q)
-                    .collect()
-            };
+            flips.clear();
+            if !bland {
+                flips.extend(cand[..first].iter().map(|c| c.1).filter(|&j| j != q));
+            }
             if !flips.is_empty() {
                 work.iter_mut().for_each(|w| *w = 0.0);
                 for &j in &flips {
@@ -601,9 +616,9 @@ impl Simplex {
             // the entering column B^-1 a_q
             work.iter_mut().for_each(|w| *w = 0.0);
             lp.axpy(q, 1.0, &mut work);
-            let col: Vec<f64> = (0..lp.m)
-                .map(|k| (0..lp.m).map(|c| self.binv[(k, c)] * work[c]).sum())
-                .collect();
+            for (k, ck) in col.iter_mut().enumerate() {
+                *ck = (0..lp.m).map(|c| self.binv[(k, c)] * work[c]).sum();
+            }
             let arq = col[r];
             if (arq - alpha_row[q]).abs() > 1e-7 * (1.0 + arq.abs()) || arq == 0.0 {
                 // the inverse has drifted: recompute and retry
@@ -665,6 +680,44 @@ impl Simplex {
                 self.since_factor = 0;
             }
         }
+    }
+
+    /// Whether x and pi solve their equations to rounding: every row of A x = b and every
+    /// basic column's c_j = a_j^T pi to [`ACCURATE`] relative to the size of its terms.
+    fn accurate(&self, lp: &Lp) -> bool {
+        let mut r = lp.b.clone();
+        let mut size: Vec<f64> = lp.b.iter().map(|v| v.abs()).collect();
+        for j in 0..lp.n + lp.m {
+            let xj = self.x[j];
+            if xj == 0.0 {
+                continue;
+            }
+            if j < lp.n {
+                for ((ri, si), a) in r.iter_mut().zip(size.iter_mut()).zip(lp.column(j)) {
+                    *ri -= a * xj;
+                    *si += (a * xj).abs();
+                }
+            } else {
+                r[j - lp.n] -= xj;
+                size[j - lp.n] += xj.abs();
+            }
+        }
+        let primal = r
+            .iter()
+            .zip(&size)
+            .all(|(ri, si)| ri.abs() <= ACCURATE * si.max(1.0));
+        primal
+            && self.head.iter().all(|&j| {
+                let (dot, size) = if j < lp.n {
+                    lp.column(j)
+                        .iter()
+                        .zip(&self.pi)
+                        .fold((0.0, 0.0), |(d, s), (a, p)| (d + a * p, s + (a * p).abs()))
+                } else {
+                    (self.pi[j - lp.n], self.pi[j - lp.n].abs())
+                };
+                (lp.c[j] - dot).abs() <= ACCURATE * (size + lp.c[j].abs()).max(self.tol_d)
+            })
     }
 
     /// Infeasible, if the proof uses only true bounds.
@@ -862,7 +915,19 @@ fn verify(problem: &Problem, sol: &Solution, lp: &Lp, s: &Simplex) -> bool {
     (0..lp.n + lp.m).all(|j| {
         lp.lo[j] == lp.up[j]
             || match s.status[j] {
-                Status::Basic => true,
+                // stationarity of the basic columns, checked from pi itself
+                Status::Basic => {
+                    let size = if j < lp.n {
+                        lp.column(j)
+                            .iter()
+                            .zip(&s.pi)
+                            .map(|(a, p)| (a * p).abs())
+                            .sum()
+                    } else {
+                        s.pi[j - lp.n].abs()
+                    };
+                    (lp.c[j] - lp.dot(j, &s.pi)).abs() <= (10.0 * s.tol_d).max(1e-11 * size)
+                }
                 Status::Lower => s.d[j] >= -10.0 * s.tol_d,
                 Status::Upper => s.d[j] <= 10.0 * s.tol_d,
             }
@@ -951,9 +1016,8 @@ pub(super) fn minmax_step(
         let (n, mm) = (na + 1 + k, m + k);
         let mut lp = Lp::new(mm, n);
         for i in 0..na {
-            for r in 0..m {
-                lp.a[(r, i)] = problem.a[(r, i)];
-            }
+            lp.a.as_mut_slice()[i * mm..i * mm + m]
+                .copy_from_slice(&problem.a.as_slice()[i * m..(i + 1) * m]);
             lp.c[i] = if i < nm && active[i] {
                 eps * problem.alpha[i]
             } else {
@@ -981,7 +1045,7 @@ pub(super) fn minmax_step(
             lp.bounds(slack, 0.0, f64::INFINITY, box_size);
         }
         lp.b[..m].copy_from_slice(problem.b.as_slice());
-        if !lp.a.iter().chain(&lp.b).all(|v| v.is_finite()) {
+        if !lp.a.as_slice().iter().chain(&lp.b).all(|v| v.is_finite()) {
             return None;
         }
         // the starting statuses: z and beta from before; a row kept keeps its slack's and
