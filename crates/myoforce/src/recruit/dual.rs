@@ -720,12 +720,16 @@ impl Dual<'_> {
     /// A last Newton correction of the free variables in z itself, dz_F = -W_F A_F^T H^-1 r:
     /// the same step as one on y, but its rounding is that of the small correction, not of
     /// c = A^T y, so that A z = b then holds to the rounding of the products a_ji z_i. Kept
-    /// if it lowers the residual.
+    /// if it lowers the residual. With varying weights the matrix and weights of the last
+    /// iteration serve while the active set is the same: A_F W_F A_F^T H^-1 r = r needs them
+    /// to agree with each other, not to be those of the final y.
     fn correct(&self, ws: &mut DualWorkspace) {
         let pr = self.pr;
         let m = pr.n_dof();
         let a = pr.a.as_slice();
-        self.assemble(ws);
+        if self.constant || ws.state != ws.assigned || ws.factored.is_none() {
+            self.assemble(ws);
+        }
         if !self.newton_solve(ws, DELTA_MIN, true) {
             return;
         }
