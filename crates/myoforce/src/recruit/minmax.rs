@@ -6,7 +6,7 @@
 //! the rank vanishes.
 
 use super::conic::minmax_lp;
-use super::simplex::{self, Basis, StepBasis};
+use super::simplex::{self, Basis, SimplexWorkspace, StepBasis};
 use super::{Problem, RecruitError, Solution};
 
 /// Relative tolerance for "at the bound" and "positive multiplier".
@@ -54,11 +54,21 @@ pub fn solve_simplex(
     eps: f64,
     warm: Option<&Basis>,
 ) -> Result<Solution, RecruitError> {
+    solve_simplex_in(problem, eps, warm, &mut SimplexWorkspace::default())
+}
+
+/// [`solve_simplex`] with the LP storage of `ws`.
+pub fn solve_simplex_in(
+    problem: &Problem,
+    eps: f64,
+    warm: Option<&Basis>,
+    ws: &mut SimplexWorkspace,
+) -> Result<Solution, RecruitError> {
     let mut bases: Vec<StepBasis> = Vec::new();
     let mut sol = iterate(problem, eps, |work, active, k| {
         let mut basis = StepBasis::default();
         let from = warm.and_then(|w| w.step(k));
-        let step = simplex::minmax_step(work, active, eps, from, &mut basis);
+        let step = simplex::minmax_step(work, active, eps, from, &mut basis, ws);
         bases.push(basis);
         match step {
             Some(Ok(s)) if s.unique_dual => Ok(s),

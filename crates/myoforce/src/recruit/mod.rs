@@ -357,14 +357,29 @@ pub fn solve_from(
     problem: &Problem,
     previous: Option<&Solution>,
 ) -> Result<Solution, RecruitError> {
+    solve_from_in(
+        criterion,
+        problem,
+        previous,
+        &mut simplex::SimplexWorkspace::default(),
+    )
+}
+
+/// [`solve_from`] with the simplex storage of `ws`.
+fn solve_from_in(
+    criterion: &Criterion,
+    problem: &Problem,
+    previous: Option<&Solution>,
+    ws: &mut simplex::SimplexWorkspace,
+) -> Result<Solution, RecruitError> {
     let basis = previous.map(|s| &s.basis).filter(|b| !b.is_empty());
     match *criterion {
         Criterion::Polynomial { p: 1.0 } => {
-            if let Some(r) = simplex::linear(problem, basis) {
+            if let Some(r) = simplex::linear_in(problem, basis, ws) {
                 return r;
             }
         }
-        Criterion::MinMax { eps } => return minmax::solve_simplex(problem, eps, basis),
+        Criterion::MinMax { eps } => return minmax::solve_simplex_in(problem, eps, basis, ws),
         _ => {}
     }
     if let Criterion::Polynomial { p } = *criterion {
@@ -422,6 +437,8 @@ impl Path {
 #[derive(Debug, Clone, Default)]
 pub struct RecruitWorkspace {
     pub dual: dual::DualWorkspace,
+    /// the LP and simplex storage of the linear criterion and min/max
+    pub simplex: simplex::SimplexWorkspace,
     /// polish: the residual, the free variables, A_F^T and the correction
     residual: Vec<f64>,
     free: Vec<usize>,
@@ -448,7 +465,7 @@ pub fn solve_into(
         Criterion::MinMax { .. } => false,
     };
     if !smooth {
-        *out = solve_from(criterion, problem, previous)?;
+        *out = solve_from_in(criterion, problem, previous, &mut ws.simplex)?;
         return Ok(Path::General);
     }
     if matches!(criterion, Criterion::SoftSaturation { .. })

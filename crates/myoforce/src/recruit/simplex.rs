@@ -23,7 +23,6 @@
 
 use super::minmax::Step;
 use super::{Criterion, Problem, RecruitError, Solution};
-use nalgebra::DMatrix;
 
 /// Pivots between recomputations of the basis inverse.
 const REFACTOR: u32 = 40;
@@ -76,11 +75,59 @@ impl Basis {
     }
 }
 
+/// A small dense column-major matrix whose storage is reused when it is reshaped.
+#[derive(Debug, Clone, Default)]
+struct Mat {
+    nrows: usize,
+    data: Vec<f64>,
+}
+
+impl Mat {
+    /// Reshapes to `nrows` x `ncols`, all zero (no allocation once the storage has grown).
+    fn reset(&mut self, nrows: usize, ncols: usize) {
+        self.nrows = nrows;
+        self.data.clear();
+        self.data.resize(nrows * ncols, 0.0);
+    }
+
+    /// Reshapes to the `m` x `m` identity.
+    fn reset_identity(&mut self, m: usize) {
+        self.reset(m, m);
+        for k in 0..m {
+            self.data[k * m + k] = 1.0;
+        }
+    }
+
+    fn as_slice(&self) -> &[f64] {
+        &self.data
+    }
+
+    fn as_mut_slice(&mut self) -> &mut [f64] {
+        &mut self.data
+    }
+}
+
+impl std::ops::Index<(usize, usize)> for Mat {
+    type Output = f64;
+    #[inline]
+    fn index(&self, (r, c): (usize, usize)) -> &f64 {
+        &self.data[c * self.nrows + r]
+    }
+}
+
+impl std::ops::IndexMut<(usize, usize)> for Mat {
+    #[inline]
+    fn index_mut(&mut self, (r, c): (usize, usize)) -> &mut f64 {
+        &mut self.data[c * self.nrows + r]
+    }
+}
+
 /// `min c^T x, A x = b, lo <= x <= up`; columns n.. are the logicals e_r.
+#[derive(Debug, Clone, Default)]
 struct Lp {
     m: usize,
     n: usize,
-    a: DMatrix<f64>,
+    a: Mat,
     b: Vec<f64>,
     c: Vec<f64>,
     lo: Vec<f64>,
@@ -91,18 +138,23 @@ struct Lp {
 }
 
 impl Lp {
-    /// An LP with `m` equality rows and `n` structural columns, all bounds [0, 0].
-    fn new(m: usize, n: usize) -> Lp {
-        Lp {
-            m,
-            n,
-            a: DMatrix::zeros(m, n),
-            b: vec![0.0; m],
-            c: vec![0.0; n + m],
-            lo: vec![0.0; n + m],
-            up: vec![0.0; n + m],
-            art_lo: vec![false; n + m],
-            art_up: vec![false; n + m],
+    /// Makes this an LP with `m` equality rows and `n` structural columns, all bounds
+    /// [0, 0], in the storage it has.
+    fn reset(&mut self, m: usize, n: usize) {
+        self.m = m;
+        self.n = n;
+        self.a.reset(m, n);
+        for v in [&mut self.b] {
+            v.clear();
+            v.resize(m, 0.0);
+        }
+        for v in [&mut self.c, &mut self.lo, &mut self.up] {
+            v.clear();
+            v.resize(n + m, 0.0);
+        }
+        for v in [&mut self.art_lo, &mut self.art_up] {
+            v.clear();
+            v.resize(n + m, false);
         }
     }
 
@@ -168,26 +220,35 @@ enum Outcome {
     Failed,
 }
 
-/// Inverse by Gauss-Jordan elimination with partial pivoting; `None` if a pivot falls below
-/// 1e-11 of the largest entry. (Row-major work arrays: the row operations are contiguous.)
-fn invert(b: DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let m = b.nrows();
+/// Scratch of [`invert`].
+#[derive(Debug, Clone, Default)]
+struct InvertScratch {
+    a: Vec<f64>,
+    inv: Vec<f64>,
+    ak: Vec<f64>,
+    ik: Vec<f64>,
+}
+
+/// Inverse of the `m` x `m` matrix given row-major in `scratch.a` (overwritten) into `out`,
+/// by Gauss-Jordan elimination with partial pivoting; false if a pivot falls below 1e-11
+/// of the largest entry. (Row-major work arrays: the row operations are contiguous.)
+fn invert(m: usize, scratch: &mut InvertScratch, out: &mut Mat) -> bool {
+    let InvertScratch { a, inv, ak, ik } = scratch;
     if m == 0 {
-        return Some(b);
+        out.reset(0, 0);
+        return true;
     }
-    let scale = b.amax();
+    let scale = a[..m * m].iter().fold(0.0f64, |s, v| s.max(v.abs()));
     if !(scale > 0.0 && scale.is_finite()) {
-        return None;
+        return false;
     }
-    let mut a = vec![0.0; m * m];
-    let mut inv = vec![0.0; m * m];
+    inv.clear();
+    inv.resize(m * m, 0.0);
     for i in 0..m {
-        for c in 0..m {
-            a[i * m + c] = b[(i, c)];
-        }
         inv[i * m + i] = 1.0;
     }
-    let (mut ak, mut ik) = (vec![0.0; m], vec![0.0; m]);
+    ak.resize(m, 0.0);
+    ik.resize(m, 0.0);
     for k in 0..m {
         let mut p = k;
         for i in k + 1..m {
@@ -197,7 +258,7 @@ fn invert(b: DMatrix<f64>) -> Option<DMatrix<f64>> {
         }
         // (also stops on a NaN)
         if a[p * m + k].abs().partial_cmp(&(1e-11 * scale)) != Some(std::cmp::Ordering::Greater) {
-            return None;
+            return false;
         }
         if p != k {
             for c in 0..m {
@@ -210,29 +271,79 @@ fn invert(b: DMatrix<f64>) -> Option<DMatrix<f64>> {
             a[k * m + c] *= piv;
             inv[k * m + c] *= piv;
         }
-        ak.copy_from_slice(&a[k * m..(k + 1) * m]);
-        ik.copy_from_slice(&inv[k * m..(k + 1) * m]);
+        ak[..m].copy_from_slice(&a[k * m..(k + 1) * m]);
+        ik[..m].copy_from_slice(&inv[k * m..(k + 1) * m]);
         for i in 0..m {
             let f = a[i * m + k];
             if i == k || f == 0.0 {
                 continue;
             }
-            for (x, y) in a[i * m..(i + 1) * m].iter_mut().zip(&ak) {
+            for (x, y) in a[i * m..(i + 1) * m].iter_mut().zip(&ak[..m]) {
                 *x -= f * y;
             }
-            for (x, y) in inv[i * m..(i + 1) * m].iter_mut().zip(&ik) {
+            for (x, y) in inv[i * m..(i + 1) * m].iter_mut().zip(&ik[..m]) {
                 *x -= f * y;
             }
         }
     }
-    Some(DMatrix::from_row_slice(m, m, &inv))
+    out.reset(m, m);
+    for i in 0..m {
+        for c in 0..m {
+            out.data[c * m + i] = inv[i * m + c];
+        }
+    }
+    true
 }
 
+/// The pivot's row of B^-1, of the tableau, the entering column, the ratio test's
+/// breakpoints and the bounds flipped.
+#[derive(Debug, Clone, Default)]
+struct RunBuffers {
+    rho: Vec<f64>,
+    alpha_row: Vec<f64>,
+    work: Vec<f64>,
+    col: Vec<f64>,
+    cand: Vec<(f64, usize)>,
+    flips: Vec<usize>,
+}
+
+/// Buffers of [`Simplex::run`] and of the checks, carried from one simplex to the next.
+#[derive(Debug, Clone, Default)]
+struct RunScratch {
+    run: RunBuffers,
+    r: Vec<f64>,
+    size: Vec<f64>,
+    invert: InvertScratch,
+    /// the inverse while it is computed
+    col_mat: Mat,
+}
+
+/// Reusable storage of the simplex paths: one LP and spare simplex states, so that after
+/// the first frames an LP is set up without allocating.
+#[derive(Debug, Clone, Default)]
+pub struct SimplexWorkspace {
+    lp: Lp,
+    spare: Vec<Simplex>,
+}
+
+impl SimplexWorkspace {
+    fn take(&mut self) -> Simplex {
+        self.spare.pop().unwrap_or_default()
+    }
+
+    fn give(&mut self, s: Simplex) {
+        if self.spare.len() < 2 {
+            self.spare.push(s);
+        }
+    }
+}
+
+#[derive(Debug, Clone, Default)]
 struct Simplex {
     status: Vec<Status>,
     /// the basic column of each row
     head: Vec<usize>,
-    binv: DMatrix<f64>,
+    binv: Mat,
     x: Vec<f64>,
     /// reduced costs (zero for basic columns)
     d: Vec<f64>,
@@ -243,32 +354,40 @@ struct Simplex {
     since_factor: u32,
     tol_p: f64,
     tol_d: f64,
+    scratch: RunScratch,
+}
+
+/// `v` as `n` copies of `value` in the storage it has.
+fn refill<T: Clone>(v: &mut Vec<T>, n: usize, value: T) {
+    v.clear();
+    v.resize(n, value);
 }
 
 impl Simplex {
     /// Starts from `hint` (a status per column) if it is a basis of this LP, else from the
-    /// logical basis with the hint's positions of the nonbasic columns.
-    fn start(lp: &Lp, hint: Option<&[Status]>) -> Simplex {
+    /// logical basis with the hint's positions of the nonbasic columns; in the storage of
+    /// `s`.
+    fn start(lp: &Lp, hint: Option<&[Status]>, mut s: Simplex) -> Simplex {
         let total = lp.n + lp.m;
         let cmax = lp.c.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-        let mut s = Simplex {
-            status: vec![Status::Lower; total],
-            head: (lp.n..total).collect(),
-            binv: DMatrix::identity(lp.m, lp.m),
-            x: vec![0.0; total],
-            d: vec![0.0; total],
-            pi: vec![0.0; lp.m],
-            iterations: 0,
-            since_factor: 0,
-            tol_p: TOL * lp.x_scale(),
-            tol_d: TOL * if cmax > 0.0 { cmax } else { 1.0 },
-        };
+        refill(&mut s.status, total, Status::Lower);
+        s.head.clear();
+        s.head.extend(lp.n..total);
+        s.binv.reset_identity(lp.m);
+        refill(&mut s.x, total, 0.0);
+        refill(&mut s.d, total, 0.0);
+        refill(&mut s.pi, lp.m, 0.0);
+        s.iterations = 0;
+        s.since_factor = 0;
+        s.tol_p = TOL * lp.x_scale();
+        s.tol_d = TOL * if cmax > 0.0 { cmax } else { 1.0 };
         let mut warm = false;
         if let Some(h) = hint.filter(|h| h.len() == total) {
-            let head: Vec<usize> = (0..total).filter(|&j| h[j] == Status::Basic).collect();
-            if head.len() == lp.m {
+            let basic = h.iter().filter(|&&st| st == Status::Basic).count();
+            if basic == lp.m {
                 s.status.copy_from_slice(h);
-                s.head = head;
+                s.head.clear();
+                s.head.extend((0..total).filter(|&j| h[j] == Status::Basic));
                 warm = s.factor(lp);
             }
             if !warm {
@@ -281,11 +400,12 @@ impl Simplex {
             }
         }
         if !warm {
-            s.head = (lp.n..total).collect();
+            s.head.clear();
+            s.head.extend(lp.n..total);
             for j in lp.n..total {
                 s.status[j] = Status::Basic;
             }
-            s.binv = DMatrix::identity(lp.m, lp.m);
+            s.binv.reset_identity(lp.m);
         }
         s.compute_dual(lp);
         // dual feasibility by the position of every nonbasic column
@@ -314,26 +434,32 @@ impl Simplex {
     /// appended (its slack: the new rows' columns are zero in the old structural columns
     /// except for z and beta). The slacks enter the basis, so the inverse extends without a
     /// new factorization and the basis stays dual feasible.
-    fn extend(lp: &Lp, old: Simplex, old_n: usize, old_m: usize) -> Simplex {
+    /// The new state is built in the storage of `s`, whose scratch it takes over from `old`.
+    fn extend(lp: &Lp, old: &mut Simplex, old_n: usize, old_m: usize, mut s: Simplex) -> Simplex {
         let total = lp.n + lp.m;
         let map = |j: usize| if j < old_n { j } else { lp.n + (j - old_n) };
-        let mut status = vec![Status::Lower; total];
+        refill(&mut s.status, total, Status::Lower);
         for j in 0..old_n + old_m {
-            status[map(j)] = old.status[j];
+            s.status[map(j)] = old.status[j];
         }
-        let mut head: Vec<usize> = old.head.iter().map(|&j| map(j)).collect();
+        s.head.clear();
+        s.head.extend(old.head.iter().map(|&j| map(j)));
         for j in old_n..lp.n {
-            status[j] = Status::Basic;
-            head.push(j);
+            s.status[j] = Status::Basic;
+            s.head.push(j);
         }
-        let mut binv = DMatrix::zeros(lp.m, lp.m);
-        binv.view_mut((0, 0), (old_m, old_m)).copy_from(&old.binv);
+        s.binv.reset(lp.m, lp.m);
+        for c in 0..old_m {
+            for r in 0..old_m {
+                s.binv[(r, c)] = old.binv[(r, c)];
+            }
+        }
         for r in old_m..lp.m {
-            binv[(r, r)] = 1.0;
+            s.binv[(r, r)] = 1.0;
             for c in 0..old_m {
                 let mut v = 0.0;
                 for k in 0..old_m {
-                    let j = head[k];
+                    let j = s.head[k];
                     if j < lp.n {
                         let a = lp.a[(r, j)];
                         if a != 0.0 {
@@ -341,21 +467,17 @@ impl Simplex {
                         }
                     }
                 }
-                binv[(r, c)] = v;
+                s.binv[(r, c)] = v;
             }
         }
-        let mut s = Simplex {
-            status,
-            head,
-            binv,
-            x: vec![0.0; total],
-            d: vec![0.0; total],
-            pi: vec![0.0; lp.m],
-            iterations: old.iterations,
-            since_factor: old.since_factor,
-            tol_p: old.tol_p,
-            tol_d: old.tol_d,
-        };
+        refill(&mut s.x, total, 0.0);
+        refill(&mut s.d, total, 0.0);
+        refill(&mut s.pi, lp.m, 0.0);
+        s.iterations = old.iterations;
+        s.since_factor = old.since_factor;
+        s.tol_p = old.tol_p;
+        s.tol_d = old.tol_d;
+        std::mem::swap(&mut s.scratch, &mut old.scratch);
         s.compute_dual(lp);
         s.compute_primal(lp);
         s
@@ -364,26 +486,33 @@ impl Simplex {
     /// Recomputes the basis inverse; false if the basis is singular.
     fn factor(&mut self, lp: &Lp) -> bool {
         let m = lp.m;
-        let mut b = DMatrix::zeros(m, m);
+        // B row-major: B[r][k] = column head[k] at row r
+        let a = &mut self.scratch.invert.a;
+        refill(a, m * m, 0.0);
         for (k, &j) in self.head.iter().enumerate() {
             if j < lp.n {
-                b.set_column(k, &lp.a.column(j));
+                for (r, v) in lp.column(j).iter().enumerate() {
+                    a[r * m + k] = *v;
+                }
             } else {
-                b[(j - lp.n, k)] = 1.0;
+                a[(j - lp.n) * m + k] = 1.0;
             }
         }
-        match invert(b) {
-            Some(inv) => {
-                self.binv = inv;
-                true
-            }
-            None => false,
+        // (the inverse is written only on success)
+        let mut out = std::mem::take(&mut self.scratch.col_mat);
+        let ok = invert(m, &mut self.scratch.invert, &mut out);
+        if ok {
+            std::mem::swap(&mut self.binv, &mut out);
         }
+        self.scratch.col_mat = out;
+        ok
     }
 
     /// Nonbasic columns at their bounds, basic ones from B x_B = b - N x_N.
     fn compute_primal(&mut self, lp: &Lp) {
-        let mut r = lp.b.clone();
+        let mut r = std::mem::take(&mut self.scratch.r);
+        r.clear();
+        r.extend_from_slice(&lp.b);
         for j in 0..lp.n + lp.m {
             match self.status[j] {
                 Status::Basic => continue,
@@ -398,6 +527,7 @@ impl Simplex {
             let v: f64 = (0..lp.m).map(|c| self.binv[(k, c)] * r[c]).sum();
             self.x[self.head[k]] = v;
         }
+        self.scratch.r = r;
     }
 
     /// pi = B^-T c_B and the reduced costs d = c - A^T pi.
@@ -455,15 +585,28 @@ impl Simplex {
 
     /// Runs the dual simplex from a dual feasible basis.
     fn run(&mut self, lp: &Lp, max_iter: u32) -> Outcome {
+        let mut buffers = std::mem::take(&mut self.scratch.run);
+        let outcome = self.run_in(lp, max_iter, &mut buffers);
+        self.scratch.run = buffers;
+        outcome
+    }
+
+    fn run_in(&mut self, lp: &Lp, max_iter: u32, buffers: &mut RunBuffers) -> Outcome {
         let total = lp.n + lp.m;
         let mut degenerate = 0u32;
         let mut cleanups = 0;
-        let mut rho = vec![0.0; lp.m];
-        let mut alpha_row = vec![0.0; total];
-        let mut work = vec![0.0; lp.m];
-        let mut col = vec![0.0; lp.m];
-        let mut cand: Vec<(f64, usize)> = Vec::with_capacity(total);
-        let mut flips: Vec<usize> = Vec::with_capacity(total);
+        let RunBuffers {
+            rho,
+            alpha_row,
+            work,
+            col,
+            cand,
+            flips,
+        } = buffers;
+        refill(rho, lp.m, 0.0);
+        refill(alpha_row, total, 0.0);
+        refill(work, lp.m, 0.0);
+        refill(col, lp.m, 0.0);
         loop {
             if self.iterations >= max_iter {
                 return Outcome::Failed;
@@ -599,14 +742,14 @@ impl Simplex {
             }
             if !flips.is_empty() {
                 work.iter_mut().for_each(|w| *w = 0.0);
-                for &j in &flips {
+                for &j in flips.iter() {
                     let (from, to, st) = match self.status[j] {
                         Status::Lower => (lp.lo[j], lp.up[j], Status::Upper),
                         _ => (lp.up[j], lp.lo[j], Status::Lower),
                     };
                     self.status[j] = st;
                     self.x[j] = to;
-                    lp.axpy(j, to - from, &mut work);
+                    lp.axpy(j, to - from, work);
                 }
                 for k in 0..lp.m {
                     let v: f64 = (0..lp.m).map(|c| self.binv[(k, c)] * work[c]).sum();
@@ -615,7 +758,7 @@ impl Simplex {
             }
             // the entering column B^-1 a_q
             work.iter_mut().for_each(|w| *w = 0.0);
-            lp.axpy(q, 1.0, &mut work);
+            lp.axpy(q, 1.0, work);
             for (k, ck) in col.iter_mut().enumerate() {
                 *ck = (0..lp.m).map(|c| self.binv[(k, c)] * work[c]).sum();
             }
@@ -684,9 +827,15 @@ impl Simplex {
 
     /// Whether x and pi solve their equations to rounding: every row of A x = b and every
     /// basic column's c_j = a_j^T pi to [`ACCURATE`] relative to the size of its terms.
-    fn accurate(&self, lp: &Lp) -> bool {
-        let mut r = lp.b.clone();
-        let mut size: Vec<f64> = lp.b.iter().map(|v| v.abs()).collect();
+    fn accurate(&mut self, lp: &Lp) -> bool {
+        let (mut r, mut size) = (
+            std::mem::take(&mut self.scratch.r),
+            std::mem::take(&mut self.scratch.size),
+        );
+        r.clear();
+        r.extend_from_slice(&lp.b);
+        size.clear();
+        size.extend(lp.b.iter().map(|v| v.abs()));
         for j in 0..lp.n + lp.m {
             let xj = self.x[j];
             if xj == 0.0 {
@@ -706,6 +855,7 @@ impl Simplex {
             .iter()
             .zip(&size)
             .all(|(ri, si)| ri.abs() <= ACCURATE * si.max(1.0));
+        (self.scratch.r, self.scratch.size) = (r, size);
         primal
             && self.head.iter().all(|&j| {
                 let (dot, size) = if j < lp.n {
@@ -773,6 +923,15 @@ struct Piece {
 /// Returns `None` where the simplex could not produce a verified optimum (the caller then
 /// uses [`super::conic`]), `Some(Err(Infeasible))` on a proof of infeasibility.
 pub fn linear(problem: &Problem, warm: Option<&Basis>) -> Option<Result<Solution, RecruitError>> {
+    linear_in(problem, warm, &mut SimplexWorkspace::default())
+}
+
+/// [`linear`] in the storage of `ws`.
+pub fn linear_in(
+    problem: &Problem,
+    warm: Option<&Basis>,
+    ws: &mut SimplexWorkspace,
+) -> Option<Result<Solution, RecruitError>> {
     let (m, na) = (problem.n_dof(), problem.n_actuators());
     let mut pieces: Vec<Piece> = Vec::with_capacity(na + 8);
     let mut cost = Vec::with_capacity(na + 8);
@@ -810,7 +969,9 @@ pub fn linear(problem: &Problem, warm: Option<&Basis>) -> Option<Result<Solution
         }
     }
     let n = pieces.len();
-    let mut lp = Lp::new(m, n);
+    let spare = ws.take();
+    let lp = &mut ws.lp;
+    lp.reset(m, n);
     let scale = bounds
         .iter()
         .flat_map(|&(l, u)| [l, u])
@@ -832,14 +993,14 @@ pub fn linear(problem: &Problem, warm: Option<&Basis>) -> Option<Result<Solution
                 .map(|i| problem.a[(r, i)] * offset[i])
                 .sum::<f64>();
     }
-    if !lp.a.iter().chain(&lp.b).all(|v| v.is_finite()) {
+    if !lp.a.as_slice().iter().chain(&lp.b).all(|v| v.is_finite()) {
         return None;
     }
     let hint = warm
         .and_then(|w| w.steps.first())
         .map(|s| s.status.as_slice());
-    let mut s = Simplex::start(&lp, hint);
-    let outcome = s.run(&lp, 50 * (m + n) as u32 + 100);
+    let mut s = Simplex::start(lp, hint, spare);
+    let outcome = s.run(lp, 50 * (m + n) as u32 + 100);
     match outcome {
         Outcome::Infeasible => return Some(Err(RecruitError::Infeasible)),
         Outcome::Failed => return None,
@@ -889,7 +1050,9 @@ pub fn linear(problem: &Problem, warm: Option<&Basis>) -> Option<Result<Solution
             }],
         },
     };
-    verify(problem, &sol, &lp, &s).then_some(Ok(sol))
+    let ok = verify(problem, &sol, lp, &s);
+    ws.give(s);
+    ok.then_some(Ok(sol))
 }
 
 /// The result's own check: A z = b to 1e-9 relative to |b| and the size of A z's terms,
@@ -947,6 +1110,7 @@ pub(super) fn minmax_step(
     eps: f64,
     warm: Option<&StepBasis>,
     basis: &mut StepBasis,
+    ws: &mut SimplexWorkspace,
 ) -> Option<Result<Step, RecruitError>> {
     let (m, na, nm) = (problem.n_dof(), problem.n_actuators(), problem.n_muscles);
     // candidate constraints sign * (alpha_i z_i - beta_i) <= beta
@@ -1014,7 +1178,9 @@ pub(super) fn minmax_step(
     for _round in 0..cands.len() + 2 {
         let k = rows.len();
         let (n, mm) = (na + 1 + k, m + k);
-        let mut lp = Lp::new(mm, n);
+        let spare = ws.take();
+        let lp = &mut ws.lp;
+        lp.reset(mm, n);
         for i in 0..na {
             lp.a.as_mut_slice()[i * mm..i * mm + m]
                 .copy_from_slice(&problem.a.as_slice()[i * m..(i + 1) * m]);
@@ -1082,10 +1248,14 @@ pub(super) fn minmax_step(
                 h
             });
         let mut s = match carried.take() {
-            Some((old, old_n, old_m)) => Simplex::extend(&lp, old, old_n, old_m),
-            None => Simplex::start(&lp, hint.as_deref()),
+            Some((mut old, old_n, old_m)) => {
+                let s = Simplex::extend(lp, &mut old, old_n, old_m, spare);
+                ws.spare.push(old);
+                s
+            }
+            None => Simplex::start(lp, hint.as_deref(), spare),
         };
-        let outcome = s.run(&lp, 50 * (mm + n) as u32 + 100);
+        let outcome = s.run(lp, 50 * (mm + n) as u32 + 100);
         let iterations = s.iterations;
         match outcome {
             Outcome::Infeasible => return Some(Err(RecruitError::Infeasible)),
@@ -1164,13 +1334,15 @@ pub(super) fn minmax_step(
             status,
             rows: keep.iter().map(|&kk| rows[kk]).collect(),
         };
-        return Some(Ok(Step {
+        let step = Step {
             sol,
             beta,
             at_max,
-            unique_primal: !s.dual_degenerate(&lp),
-            unique_dual: !s.primal_degenerate(&lp),
-        }));
+            unique_primal: !s.dual_degenerate(lp),
+            unique_dual: !s.primal_degenerate(lp),
+        };
+        ws.give(s);
+        return Some(Ok(step));
     }
     None
 }
