@@ -152,6 +152,22 @@ impl Term {
         }
     }
 
+    /// [`Term::curvature`] at the stationary argument x = argument(s). For soft saturation
+    /// with p = 3, |x|^3 = q / (1 + q) with q = |s|^(3/2), so that 1 - |x|^3 = 1 / (1 + q) and
+    /// (1 + q)^(1/3) = |s|^(1/2) / |x|: g''(x) = 2 |x| (1 - |x|^3)^(-5/3) = 2 (1 + q) |s| / |x|
+    /// without a cube root (where neither bound of [`Term::curvature`] applies).
+    #[inline]
+    fn curvature_at(self, x: f64, s: f64) -> f64 {
+        if let Term::Soft { p: 3.0, .. } = self {
+            let (ax, a) = (x.abs(), s.abs());
+            let q = a * a.sqrt();
+            if ax >= MIN_ARGUMENT && q <= 1e12 {
+                return 2.0 * (1.0 + q) * a / ax;
+            }
+        }
+        self.curvature(x)
+    }
+
     /// g''(x), with |x| kept in [MIN_ARGUMENT, 1) so that it is finite and positive.
     #[inline]
     fn curvature(self, x: f64) -> f64 {
@@ -389,6 +405,14 @@ impl Dual<'_> {
         1.0 / (al * al * self.term(i).curvature(x))
     }
 
+    /// [`Dual::weight`] at the stationary argument x = argument(s) for c_i (s = -c_i /
+    /// alpha_i), which spares soft saturation's cube root ([`Term::curvature_at`]).
+    #[inline]
+    fn weight_at(&self, i: usize, x: f64, ci: f64) -> f64 {
+        let al = self.pr.alpha[i];
+        1.0 / (al * al * self.term(i).curvature_at(x, -ci / al))
+    }
+
     /// c = A^T y, z(y) and r = A z - b into `ws`.
     fn evaluate(&self, ws: &mut DualWorkspace) {
         let pr = self.pr;
@@ -480,7 +504,7 @@ impl Dual<'_> {
             }
         } else {
             for i in 0..pr.n_actuators() {
-                let w = self.weight(i, ws.x[i]);
+                let w = self.weight_at(i, ws.x[i], ws.c[i]);
                 ws.w[i] = if w.is_finite() && w > 0.0 { w } else { 0.0 };
             }
         }
@@ -1027,6 +1051,26 @@ mod tests {
                     Term::soft(p).curvature(x),
                     (p - 1.0) * a.powf(p - 2.0) * rest.powf(1.0 / p - 2.0),
                     "soft curvature",
+                );
+            }
+        }
+    }
+
+    /// The curvature at the stationary argument of a slope is the curvature there.
+    #[test]
+    fn curvature_at_the_stationary_argument() {
+        for term in [Term::soft(3.0), Term::soft(2.0), Term::power(3.0)] {
+            for s in [-40.0f64, -2.5, -0.4, -1e-3, 1e-5, 0.02, 0.3, 1.0, 7.5, 1e3] {
+                let x = term.argument(s);
+                let (at, direct) = (term.curvature_at(x, s), term.curvature(x));
+                // (1 - |x|^p in `curvature` loses digits as |x| nears 1)
+                let gap = match term {
+                    Term::Soft { p, .. } => 1.0 - x.abs().powf(p),
+                    Term::Power { .. } => 1.0,
+                };
+                assert!(
+                    (at - direct).abs() <= 1e-13 * direct / gap,
+                    "{term:?}: s {s}, x {x}: {at} vs {direct}"
                 );
             }
         }
