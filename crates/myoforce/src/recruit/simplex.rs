@@ -613,13 +613,17 @@ impl Simplex {
             }
             let bland = degenerate >= STALL;
             let Some((r, delta)) = self.leaving(lp, bland) else {
-                // optimal to the tolerances: check once more with x_B and pi recomputed from
-                // the updated inverse, and from a fresh factorization where they do not
-                // satisfy B x_B = b - N x_N and B^T pi = c_B to rounding
+                // optimal to the tolerances: check once more with pi recomputed from the
+                // updated inverse (and x_B too where the updated one does not satisfy its
+                // equations), and from a fresh factorization where they do not satisfy
+                // B x_B = b - N x_N and B^T pi = c_B to rounding
                 if self.since_factor > 0 {
-                    self.compute_primal(lp);
                     self.compute_dual(lp);
-                    if !self.accurate(lp) {
+                    let accurate = self.accurate(lp) || {
+                        self.compute_primal(lp);
+                        self.accurate(lp)
+                    };
+                    if !accurate {
                         if !self.factor(lp) {
                             return Outcome::Failed;
                         }
@@ -1314,7 +1318,7 @@ pub(super) fn minmax_step(
             }
         }
         // check: A z = b, the constraints x_i <= beta, dual signs
-        if !verify(problem, &sol, &lp, &s) {
+        if !verify(problem, &sol, lp, &s) {
             return None;
         }
         // the rows to start the next frame with: the binding ones
