@@ -65,6 +65,23 @@ const NEAR: f64 = 1e4;
 /// relative KKT residual a solution must reach
 pub(crate) const KKT_TOLERANCE: f64 = 1e-8;
 
+/// The cube root of t >= 0: three Halley steps y <- y (y^3 + 2 t) / (2 y^3 + t) from the
+/// exponent divided by three (within 4 % for a normal t) end within 2 ulp; zero, subnormal
+/// and non-finite t go to `f64::cbrt`. (The library's correctly rounded cube root takes
+/// about twice as long, and soft saturation with p = 3 takes one per actuator and trial y.)
+#[inline]
+fn cube_root(t: f64) -> f64 {
+    if !(t >= f64::MIN_POSITIVE && t.is_finite()) {
+        return t.cbrt();
+    }
+    let mut y = f64::from_bits(t.to_bits() / 3 + 0x2A9F_7893_0000_0000);
+    for _ in 0..3 {
+        let y3 = y * y * y;
+        y *= (y3 + 2.0 * t) / (2.0 * y3 + t);
+    }
+    y
+}
+
 /// The term g of one actuator in the criterion (normalized, Eqn 2.21-2.22). The exponents
 /// p = 2 and p = 3 of Tab 3.3 take closed forms (square and cube roots) instead of `powf`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -102,7 +119,7 @@ impl Term {
             Term::Soft { p: 3.0, .. } => {
                 let a = s.abs();
                 let q = a * a.sqrt();
-                s.signum() * (1.0 / (1.0 + 1.0 / q)).cbrt()
+                s.signum() * cube_root(1.0 / (1.0 + 1.0 / q))
             }
             Term::Soft { p, inv } => {
                 let q = s.abs().powf(inv);
@@ -118,7 +135,7 @@ impl Term {
             Term::Power { p: 3.0, .. } => x.abs() * x * x,
             Term::Power { p, .. } => x.abs().powf(p),
             Term::Soft { p: 2.0, .. } => -(1.0 - x * x).max(0.0).sqrt(),
-            Term::Soft { p: 3.0, .. } => -(1.0 - x.abs() * x * x).max(0.0).cbrt(),
+            Term::Soft { p: 3.0, .. } => -cube_root((1.0 - x.abs() * x * x).max(0.0)),
             Term::Soft { p, .. } => -(1.0 - x.abs().powf(p)).max(0.0).powf(1.0 / p),
         }
     }
@@ -133,7 +150,7 @@ impl Term {
             Term::Power { p, .. } => p * ax.powf(p - 1.0) * s,
             Term::Soft { p: 2.0, .. } => x / (1.0 - x * x).max(1e-300).sqrt(),
             Term::Soft { p: 3.0, .. } => {
-                let c = (1.0 - ax * ax * ax).max(1e-300).cbrt();
+                let c = cube_root((1.0 - ax * ax * ax).max(1e-300));
                 ax * x / (c * c)
             }
             Term::Soft { p, .. } => {
@@ -183,7 +200,7 @@ impl Term {
             Term::Soft { p: 3.0, .. } => {
                 let ax = x.abs().max(MIN_ARGUMENT);
                 let rest = (1.0 - ax * ax * ax).max(1e-12);
-                let c = rest.cbrt();
+                let c = cube_root(rest);
                 2.0 * ax / (rest * c * c)
             }
             Term::Soft { p, .. } => {
@@ -1004,6 +1021,24 @@ mod tests {
             }
             assert_eq!(term.argument(0.0), 0.0);
         }
+    }
+
+    /// The cube root agrees with the library's to 2 ulp over the range of normal numbers.
+    #[test]
+    fn cube_root_is_accurate() {
+        for k in 0..20_000 {
+            let t =
+                10f64.powf(-307.0 + 614.0 * k as f64 / 20_000.0) * (1.0 + 0.37 * (k % 7) as f64);
+            let (y, exact) = (cube_root(t), t.cbrt());
+            assert!(
+                (y - exact).abs() <= 4.5e-16 * exact,
+                "{t:e}: {y:e} vs {exact:e}"
+            );
+        }
+        for t in [0.0, 1e-310, 1.0, 8.0, f64::INFINITY] {
+            assert_eq!(cube_root(t), t.cbrt());
+        }
+        assert!(cube_root(f64::NAN).is_nan());
     }
 
     /// The closed forms of p = 2 and p = 3 agree with the general ones to rounding.
