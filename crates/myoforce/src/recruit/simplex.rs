@@ -144,10 +144,8 @@ impl Lp {
         self.m = m;
         self.n = n;
         self.a.reset(m, n);
-        for v in [&mut self.b] {
-            v.clear();
-            v.resize(m, 0.0);
-        }
+        self.b.clear();
+        self.b.resize(m, 0.0);
         for v in [&mut self.c, &mut self.lo, &mut self.up] {
             v.clear();
             v.resize(n + m, 0.0);
@@ -674,7 +672,7 @@ impl Simplex {
                 alpha_row[j] = if self.status[j] == Status::Basic || lp.lo[j] == lp.up[j] {
                     0.0
                 } else {
-                    lp.dot(j, &rho)
+                    lp.dot(j, rho)
                 };
                 amax = amax.max(alpha_row[j].abs());
             }
@@ -1010,7 +1008,7 @@ pub fn linear_in(
         Outcome::Failed => return None,
         Outcome::Optimal => {}
     }
-    if s.on_artificial(&lp) {
+    if s.on_artificial(lp) {
         return None;
     }
     // back to z, with the multipliers in the convention of `Solution`
@@ -1285,7 +1283,7 @@ pub(super) fn minmax_step(
             carried = Some((s, n, mm));
             continue;
         }
-        if s.on_artificial(&lp) {
+        if s.on_artificial(lp) {
             return None;
         }
         // the optimum of the full step LP
