@@ -15,19 +15,23 @@ pub(crate) fn row_compression(a: &DMatrix<f64>, rel_tol: f64) -> (DMatrix<f64>, 
     let mut w = a.clone();
     let mut qt = DMatrix::identity(m, m);
     let mut v = vec![0.0; m];
+    // the columns that are not zero (a reflection keeps a zero column zero), in pivot order
+    let mut cols: Vec<usize> = (0..n)
+        .filter(|&c| a.column(c).iter().any(|x| *x != 0.0))
+        .collect();
     let mut first = 0.0;
     let mut rank = 0;
-    for j in 0..m.min(n) {
+    for j in 0..m.min(cols.len()) {
         let ws = w.as_mut_slice();
         let (mut best, mut best_norm) = (j, -1.0);
-        for c in j..n {
+        for (q, &c) in cols.iter().enumerate().skip(j) {
             let norm = ws[c * m + j..(c + 1) * m]
                 .iter()
                 .map(|x| x * x)
                 .sum::<f64>()
                 .sqrt();
             if norm > best_norm {
-                (best, best_norm) = (c, norm);
+                (best, best_norm) = (q, norm);
             }
         }
         if j == 0 {
@@ -39,19 +43,15 @@ pub(crate) fn row_compression(a: &DMatrix<f64>, rel_tol: f64) -> (DMatrix<f64>, 
         {
             break;
         }
-        if best != j {
-            for i in 0..m {
-                ws.swap(j * m + i, best * m + i);
-            }
-        }
-        // Householder reflection H = I - 2 v v^T / v^T v mapping w[j.., j] to -+norm e1
+        cols.swap(j, best);
+        let pivot = cols[j];
+        // Householder reflection H = I - 2 v v^T / v^T v mapping w[j.., pivot] to -+norm e1
         let v = &mut v[..m - j];
-        v.copy_from_slice(&ws[j * m + j..(j + 1) * m]);
+        v.copy_from_slice(&ws[pivot * m + j..(pivot + 1) * m]);
         let alpha = if v[0] >= 0.0 { -best_norm } else { best_norm };
         v[0] -= alpha;
         let vv: f64 = v.iter().map(|x| x * x).sum();
         if vv > 0.0 {
-            // (the columns of w before j are not read again)
             let reflect = |col: &mut [f64]| {
                 let dot: f64 = v.iter().zip(&col[j..]).map(|(a, b)| a * b).sum();
                 let f = 2.0 * dot / vv;
@@ -61,8 +61,9 @@ pub(crate) fn row_compression(a: &DMatrix<f64>, rel_tol: f64) -> (DMatrix<f64>, 
                     }
                 }
             };
-            for col in ws[j * m..].chunks_exact_mut(m) {
-                reflect(col);
+            // (the pivot columns before j are not read again)
+            for &c in &cols[j..] {
+                reflect(&mut ws[c * m..(c + 1) * m]);
             }
             for col in qt.as_mut_slice().chunks_exact_mut(m) {
                 reflect(col);

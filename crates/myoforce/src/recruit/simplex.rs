@@ -1173,8 +1173,18 @@ pub(super) fn minmax_step(
         }
     }
     // statuses of the structural columns z, beta carried over; per row its slack's
-    let prev_status: Option<Vec<Status>> = warm.map(|w| w.status.clone());
-    let prev_rows: Vec<(usize, i8)> = warm.map(|w| w.rows.clone()).unwrap_or_default();
+    let prev_status: Option<&[Status]> = warm.map(|w| w.status.as_slice());
+    let prev_rows: &[(usize, i8)] = warm.map(|w| w.rows.as_slice()).unwrap_or_default();
+    // the LP's data besides alpha and beta (checked above) and +-1
+    if !problem
+        .a
+        .as_slice()
+        .iter()
+        .chain(problem.b.iter())
+        .all(|v| v.is_finite())
+    {
+        return None;
+    }
     // the previous round's optimum (with its column and row counts)
     let mut carried: Option<(Simplex, usize, usize)> = None;
     for _round in 0..cands.len() + 2 {
@@ -1213,9 +1223,6 @@ pub(super) fn minmax_step(
             lp.bounds(slack, 0.0, f64::INFINITY, box_size);
         }
         lp.b[..m].copy_from_slice(problem.b.as_slice());
-        if !lp.a.as_slice().iter().chain(&lp.b).all(|v| v.is_finite()) {
-            return None;
-        }
         // the starting statuses: z and beta from before; a row kept keeps its slack's and
         // logical's status, a new row starts with its slack basic
         let hint = prev_status
