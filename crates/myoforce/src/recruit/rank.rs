@@ -16,9 +16,14 @@ pub(crate) fn row_compression(a: &DMatrix<f64>, rel_tol: f64) -> (DMatrix<f64>, 
     let mut qt = DMatrix::identity(m, m);
     let mut v = vec![0.0; m];
     // the columns that are not zero (a reflection keeps a zero column zero), in pivot order
-    let mut cols: Vec<usize> = (0..n)
-        .filter(|&c| a.column(c).iter().any(|x| *x != 0.0))
-        .collect();
+    let mut cols: Vec<usize> = Vec::with_capacity(n);
+    if m > 0 {
+        for (c, col) in a.as_slice().chunks_exact(m).enumerate() {
+            if col.iter().any(|x| *x != 0.0) {
+                cols.push(c);
+            }
+        }
+    }
     let mut first = 0.0;
     let mut rank = 0;
     for j in 0..m.min(cols.len()) {

@@ -1159,10 +1159,11 @@ pub(super) fn minmax_step(
     // constraint of a variable without a finite bound
     let mut rows: Vec<(usize, i8)> = warm
         .map(|w| {
+            // (the candidates: (i, 1) of every active actuator, (i, -1) of active reserves)
             w.rows
                 .iter()
                 .copied()
-                .filter(|r| cands.contains(r))
+                .filter(|&(i, sg)| i < na && active[i] && (sg == 1 || (sg == -1 && i >= nm)))
                 .collect()
         })
         .unwrap_or_default();
@@ -1280,10 +1281,10 @@ pub(super) fn minmax_step(
         let violated: Vec<(usize, i8)> = cands
             .iter()
             .copied()
-            .filter(|r| !rows.contains(r))
             .filter(|&(i, sg)| {
                 f64::from(sg) * (problem.alpha[i] * z[i] - problem.beta[i]) - beta > tol
             })
+            .filter(|r| !rows.contains(r))
             .collect();
         if !violated.is_empty() {
             rows.extend(violated);
