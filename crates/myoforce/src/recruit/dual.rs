@@ -66,7 +66,25 @@ const NEAR: f64 = 1e4;
 /// relative KKT residual a solution must reach
 pub(crate) const KKT_TOLERANCE: f64 = 1e-8;
 
-/// The term g of one actuator in the criterion (normalized, Eqn 2.21-2.22).
+/// The cube root of t >= 0: three Halley steps y <- y (y^3 + 2 t) / (2 y^3 + t) from the
+/// exponent divided by three (within 4 % for a normal t) end within 2 ulp; zero, subnormal
+/// and non-finite t go to `f64::cbrt`. (The library's correctly rounded cube root takes
+/// about twice as long, and soft saturation with p = 3 takes one per actuator and trial y.)
+#[inline]
+fn cube_root(t: f64) -> f64 {
+    if !(t >= f64::MIN_POSITIVE && t.is_finite()) {
+        return t.cbrt();
+    }
+    let mut y = f64::from_bits(t.to_bits() / 3 + 0x2A9F_7893_0000_0000);
+    for _ in 0..3 {
+        let y3 = y * y * y;
+        y *= (y3 + 2.0 * t) / (2.0 * y3 + t);
+    }
+    y
+}
+
+/// The term g of one actuator in the criterion (normalized, Eqn 2.21-2.22). The exponents
+/// p = 2 and p = 3 of Tab 3.3 take closed forms (square and cube roots) instead of `powf`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Term {
     /// |x|^p; `inv` = 1 / (p - 1)
@@ -95,9 +113,15 @@ impl Term {
     fn argument(self, s: f64) -> f64 {
         match self {
             Term::Power { p: 2.0, .. } => 0.5 * s,
+            Term::Power { p: 3.0, .. } => s.signum() * (s.abs() / 3.0).sqrt(),
             Term::Power { p, inv } => s.signum() * (s.abs() / p).powf(inv),
             // |x| = sqrt(q / (1 + q)) written so that it neither overflows nor divides 0 by 0
             Term::Soft { p: 2.0, .. } => s.signum() / (1.0 + 1.0 / (s * s)).sqrt(),
+            Term::Soft { p: 3.0, .. } => {
+                let a = s.abs();
+                let q = a * a.sqrt();
+                s.signum() * cube_root(1.0 / (1.0 + 1.0 / q))
+            }
             Term::Soft { p, inv } => {
                 let q = s.abs().powf(inv);
                 s.signum() * (1.0 / (1.0 + 1.0 / q)).powf(1.0 / p)
@@ -109,7 +133,10 @@ impl Term {
     fn value(self, x: f64) -> f64 {
         match self {
             Term::Power { p: 2.0, .. } => x * x,
+            Term::Power { p: 3.0, .. } => x.abs() * x * x,
             Term::Power { p, .. } => x.abs().powf(p),
+            Term::Soft { p: 2.0, .. } => -(1.0 - x * x).max(0.0).sqrt(),
+            Term::Soft { p: 3.0, .. } => -cube_root((1.0 - x.abs() * x * x).max(0.0)),
             Term::Soft { p, .. } => -(1.0 - x.abs().powf(p)).max(0.0).powf(1.0 / p),
         }
     }
@@ -120,7 +147,13 @@ impl Term {
         let (ax, s) = (x.abs(), x.signum());
         match self {
             Term::Power { p: 2.0, .. } => 2.0 * x,
+            Term::Power { p: 3.0, .. } => 3.0 * ax * x,
             Term::Power { p, .. } => p * ax.powf(p - 1.0) * s,
+            Term::Soft { p: 2.0, .. } => x / (1.0 - x * x).max(1e-300).sqrt(),
+            Term::Soft { p: 3.0, .. } => {
+                let c = cube_root((1.0 - ax * ax * ax).max(1e-300));
+                ax * x / (c * c)
+            }
             Term::Soft { p, .. } => {
                 ax.powf(p - 1.0) * s * (1.0 - ax.powf(p)).max(1e-300).powf(1.0 / p - 1.0)
             }
@@ -137,12 +170,40 @@ impl Term {
         }
     }
 
+    /// [`Term::curvature`] at the stationary argument x = argument(s). For soft saturation
+    /// with p = 3, |x|^3 = q / (1 + q) with q = |s|^(3/2), so that 1 - |x|^3 = 1 / (1 + q) and
+    /// (1 + q)^(1/3) = |s|^(1/2) / |x|: g''(x) = 2 |x| (1 - |x|^3)^(-5/3) = 2 (1 + q) |s| / |x|
+    /// without a cube root (where neither bound of [`Term::curvature`] applies).
+    #[inline]
+    fn curvature_at(self, x: f64, s: f64) -> f64 {
+        if let Term::Soft { p: 3.0, .. } = self {
+            let (ax, a) = (x.abs(), s.abs());
+            let q = a * a.sqrt();
+            if ax >= MIN_ARGUMENT && q <= 1e12 {
+                return 2.0 * (1.0 + q) * a / ax;
+            }
+        }
+        self.curvature(x)
+    }
+
     /// g''(x), with |x| kept in [MIN_ARGUMENT, 1) so that it is finite and positive.
     #[inline]
     fn curvature(self, x: f64) -> f64 {
         match self {
             Term::Power { p: 2.0, .. } => 2.0,
+            Term::Power { p: 3.0, .. } => 6.0 * x.abs().max(MIN_ARGUMENT),
             Term::Power { p, .. } => p * (p - 1.0) * x.abs().max(MIN_ARGUMENT).powf(p - 2.0),
+            Term::Soft { p: 2.0, .. } => {
+                let ax = x.abs().max(MIN_ARGUMENT);
+                let rest = (1.0 - ax * ax).max(1e-12);
+                1.0 / (rest * rest.sqrt())
+            }
+            Term::Soft { p: 3.0, .. } => {
+                let ax = x.abs().max(MIN_ARGUMENT);
+                let rest = (1.0 - ax * ax * ax).max(1e-12);
+                let c = cube_root(rest);
+                2.0 * ax / (rest * c * c)
+            }
             Term::Soft { p, .. } => {
                 let ax = x.abs().max(MIN_ARGUMENT);
                 let rest = (1.0 - ax.powf(p)).max(1e-12);
@@ -328,6 +389,14 @@ impl Dual<'_> {
         1.0 / (al * al * self.term(i).curvature(x))
     }
 
+    /// [`Dual::weight`] at the stationary argument x = argument(s) for c_i (s = -c_i /
+    /// alpha_i), which spares soft saturation's cube root ([`Term::curvature_at`]).
+    #[inline]
+    fn weight_at(&self, i: usize, x: f64, ci: f64) -> f64 {
+        let al = self.pr.alpha[i];
+        1.0 / (al * al * self.term(i).curvature_at(x, -ci / al))
+    }
+
     /// c = A^T y, z(y) and r = A z - b into `ws`.
     fn evaluate(&self, ws: &mut DualWorkspace) {
         let pr = self.pr;
@@ -419,7 +488,7 @@ impl Dual<'_> {
             }
         } else {
             for i in 0..pr.n_actuators() {
-                let w = self.weight(i, ws.x[i]);
+                let w = self.weight_at(i, ws.x[i], ws.c[i]);
                 ws.w[i] = if w.is_finite() && w > 0.0 { w } else { 0.0 };
             }
         }
@@ -659,12 +728,16 @@ impl Dual<'_> {
     /// A last Newton correction of the free variables in z itself, dz_F = -W_F A_F^T H^-1 r:
     /// the same step as one on y, but its rounding is that of the small correction, not of
     /// c = A^T y, so that A z = b then holds to the rounding of the products a_ji z_i. Kept
-    /// if it lowers the residual.
+    /// if it lowers the residual. With varying weights the matrix and weights of the last
+    /// iteration serve while the active set is the same: A_F W_F A_F^T H^-1 r = r needs them
+    /// to agree with each other, not to be those of the final y.
     fn correct(&self, ws: &mut DualWorkspace) {
         let pr = self.pr;
         let m = pr.n_dof();
         let a = pr.a.as_slice();
-        self.assemble(ws);
+        if self.constant || ws.state != ws.assigned || ws.factored.is_none() {
+            self.assemble(ws);
+        }
         if !self.newton_solve(ws, DELTA_MIN, true) {
             return;
         }
@@ -914,6 +987,94 @@ mod tests {
                 }
             }
             assert_eq!(term.argument(0.0), 0.0);
+        }
+    }
+
+    /// The cube root agrees with the library's to 2 ulp over the range of normal numbers.
+    #[test]
+    fn cube_root_is_accurate() {
+        for k in 0..20_000 {
+            let t =
+                10f64.powf(-307.0 + 614.0 * k as f64 / 20_000.0) * (1.0 + 0.37 * (k % 7) as f64);
+            let (y, exact) = (cube_root(t), t.cbrt());
+            assert!(
+                (y - exact).abs() <= 4.5e-16 * exact,
+                "{t:e}: {y:e} vs {exact:e}"
+            );
+        }
+        for t in [0.0, 1e-310, 1.0, 8.0, f64::INFINITY] {
+            assert_eq!(cube_root(t), t.cbrt());
+        }
+        assert!(cube_root(f64::NAN).is_nan());
+    }
+
+    /// The closed forms of p = 2 and p = 3 agree with the general ones to rounding.
+    #[test]
+    fn closed_forms_match_the_general_ones() {
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 1e-14 * a.abs().max(b.abs()),
+                "{what}: {a} vs {b}"
+            );
+        };
+        for p in [2.0, 3.0] {
+            let inv_power = 1.0 / (p - 1.0);
+            let inv_soft = p / (p - 1.0);
+            for s in [-7.5f64, -0.3, 1e-6, 0.02, 0.4, 2.5, 40.0] {
+                let power = (s.abs() / p).powf(inv_power).copysign(s);
+                close(Term::power(p).argument(s), power, "power argument");
+                let q = s.abs().powf(inv_soft);
+                let soft = (1.0 / (1.0 + 1.0 / q)).powf(1.0 / p).copysign(s);
+                close(Term::soft(p).argument(s), soft, "soft argument");
+            }
+            for x in [-0.9f64, -0.35, -1e-5, 0.05, 0.5, 0.8, 0.999] {
+                let (ax, sg) = (x.abs(), x.signum());
+                close(Term::power(p).value(x), ax.powf(p), "power value");
+                close(
+                    Term::power(p).slope(x),
+                    p * ax.powf(p - 1.0) * sg,
+                    "power slope",
+                );
+                let a = ax.max(MIN_ARGUMENT);
+                close(
+                    Term::power(p).curvature(x),
+                    p * (p - 1.0) * a.powf(p - 2.0),
+                    "power curvature",
+                );
+                let rest = 1.0 - ax.powf(p);
+                close(Term::soft(p).value(x), -rest.powf(1.0 / p), "soft value");
+                close(
+                    Term::soft(p).slope(x),
+                    ax.powf(p - 1.0) * sg * rest.powf(1.0 / p - 1.0),
+                    "soft slope",
+                );
+                let rest = (1.0 - a.powf(p)).max(1e-12);
+                close(
+                    Term::soft(p).curvature(x),
+                    (p - 1.0) * a.powf(p - 2.0) * rest.powf(1.0 / p - 2.0),
+                    "soft curvature",
+                );
+            }
+        }
+    }
+
+    /// The curvature at the stationary argument of a slope is the curvature there.
+    #[test]
+    fn curvature_at_the_stationary_argument() {
+        for term in [Term::soft(3.0), Term::soft(2.0), Term::power(3.0)] {
+            for s in [-40.0f64, -2.5, -0.4, -1e-3, 1e-5, 0.02, 0.3, 1.0, 7.5, 1e3] {
+                let x = term.argument(s);
+                let (at, direct) = (term.curvature_at(x, s), term.curvature(x));
+                // (1 - |x|^p in `curvature` loses digits as |x| nears 1)
+                let gap = match term {
+                    Term::Soft { p, .. } => 1.0 - x.abs().powf(p),
+                    Term::Power { .. } => 1.0,
+                };
+                assert!(
+                    (at - direct).abs() <= 1e-13 * direct / gap,
+                    "{term:?}: s {s}, x {x}: {at} vs {direct}"
+                );
+            }
         }
     }
 

@@ -14,14 +14,29 @@ pub(crate) fn row_compression(a: &DMatrix<f64>, rel_tol: f64) -> (DMatrix<f64>, 
     let (m, n) = a.shape();
     let mut w = a.clone();
     let mut qt = DMatrix::identity(m, m);
+    let mut v = vec![0.0; m];
+    // the columns that are not zero (a reflection keeps a zero column zero), in pivot order
+    let mut cols: Vec<usize> = Vec::with_capacity(n);
+    if m > 0 {
+        for (c, col) in a.as_slice().chunks_exact(m).enumerate() {
+            if col.iter().any(|x| *x != 0.0) {
+                cols.push(c);
+            }
+        }
+    }
     let mut first = 0.0;
     let mut rank = 0;
-    for j in 0..m.min(n) {
+    for j in 0..m.min(cols.len()) {
+        let ws = w.as_mut_slice();
         let (mut best, mut best_norm) = (j, -1.0);
-        for c in j..n {
-            let norm = w.view((j, c), (m - j, 1)).norm();
+        for (q, &c) in cols.iter().enumerate().skip(j) {
+            let norm = ws[c * m + j..(c + 1) * m]
+                .iter()
+                .map(|x| x * x)
+                .sum::<f64>()
+                .sqrt();
             if norm > best_norm {
-                (best, best_norm) = (c, norm);
+                (best, best_norm) = (q, norm);
             }
         }
         if j == 0 {
@@ -33,25 +48,30 @@ pub(crate) fn row_compression(a: &DMatrix<f64>, rel_tol: f64) -> (DMatrix<f64>, 
         {
             break;
         }
-        w.swap_columns(j, best);
-        // Householder reflection H = I - 2 v v^T / v^T v mapping w[j.., j] to -+norm e1
-        let mut v = DVector::from_iterator(m - j, (j..m).map(|i| w[(i, j)]));
+        cols.swap(j, best);
+        let pivot = cols[j];
+        // Householder reflection H = I - 2 v v^T / v^T v mapping w[j.., pivot] to -+norm e1
+        let v = &mut v[..m - j];
+        v.copy_from_slice(&ws[pivot * m + j..(pivot + 1) * m]);
         let alpha = if v[0] >= 0.0 { -best_norm } else { best_norm };
         v[0] -= alpha;
-        let vv = v.norm_squared();
+        let vv: f64 = v.iter().map(|x| x * x).sum();
         if vv > 0.0 {
-            for mat in [&mut w, &mut qt] {
-                let cols = mat.ncols();
-                for c in 0..cols {
-                    let mut dot = 0.0;
-                    for i in 0..m - j {
-                        dot += v[i] * mat[(j + i, c)];
-                    }
-                    let f = 2.0 * dot / vv;
-                    for i in 0..m - j {
-                        mat[(j + i, c)] -= f * v[i];
+            let reflect = |col: &mut [f64]| {
+                let dot: f64 = v.iter().zip(&col[j..]).map(|(a, b)| a * b).sum();
+                let f = 2.0 * dot / vv;
+                if f != 0.0 {
+                    for (x, vi) in col[j..].iter_mut().zip(v.iter()) {
+                        *x -= f * vi;
                     }
                 }
+            };
+            // (the pivot columns before j are not read again)
+            for &c in &cols[j..] {
+                reflect(&mut ws[c * m..(c + 1) * m]);
+            }
+            for col in qt.as_mut_slice().chunks_exact_mut(m) {
+                reflect(col);
             }
         }
         rank = j + 1;
