@@ -23,14 +23,37 @@ pub fn lower_limb() -> (Model, Drivers, LoadTable) {
     (model, d, l)
 }
 
-/// The gait2392 trial from ../shared/data, `None` (with a printed message) where it is absent.
-pub fn gait2392() -> Option<(Model, Drivers, LoadTable)> {
+/// The shared data folder ../shared/data and `folder` in it, `None` (with a printed message)
+/// where that folder is absent.
+fn shared_folder(folder: &str) -> Option<std::path::PathBuf> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data");
-    if !root.join(GAIT2392).is_dir() {
-        println!("SKIPPED: {} is absent", root.join(GAIT2392).display());
+    if !root.join(folder).is_dir() {
+        println!("SKIPPED: {} is absent", root.join(folder).display());
         return None;
     }
-    Some(gait2392_in(&root))
+    Some(root)
+}
+
+/// An OpenSim trial of `muscles` muscles whose every coordinate the motion gives.
+fn opensim_trial(
+    files: &TrialFiles,
+    opts: &DriverOptions,
+    muscles: usize,
+) -> (Model, Drivers, LoadTable) {
+    let trial =
+        load_trial(files, opts).unwrap_or_else(|e| panic!("{}: {e}", files.model.display()));
+    assert_eq!(trial.model.muscles.len(), muscles);
+    assert!(
+        trial.held_coordinates.is_empty(),
+        "{:?}",
+        trial.held_coordinates
+    );
+    (trial.model, trial.drivers, trial.loads)
+}
+
+/// The gait2392 trial from ../shared/data, `None` (with a printed message) where it is absent.
+pub fn gait2392() -> Option<(Model, Drivers, LoadTable)> {
+    shared_folder(GAIT2392).map(|root| gait2392_in(&root))
 }
 
 /// The folder of the gait2392 trial in the shared data folder.
@@ -39,7 +62,7 @@ pub const GAIT2392: &str = "osm-JointReactionTutorial-gait2392";
 /// The gait2392 trial from the shared data folder `root`.
 pub fn gait2392_in(root: &Path) -> (Model, Drivers, LoadTable) {
     let dir = root.join(GAIT2392);
-    let trial = load_trial(
+    opensim_trial(
         &TrialFiles {
             model: &dir.join("subject01_simbody_adjusted_StaticOp.osim"),
             motion: &dir.join("subject01_walk1_Kinematics.sto"),
@@ -52,15 +75,8 @@ pub fn gait2392_in(root: &Path) -> (Model, Drivers, LoadTable) {
             step: Some(10),
             ..Default::default()
         },
+        92,
     )
-    .unwrap_or_else(|e| panic!("gait2392 trial: {e}"));
-    assert_eq!(trial.model.muscles.len(), 92);
-    assert!(
-        trial.held_coordinates.is_empty(),
-        "{:?}",
-        trial.held_coordinates
-    );
-    (trial.model, trial.drivers, trial.loads)
 }
 
 /// The folder of the gait10dof18musc trial in the shared data folder.
@@ -70,15 +86,9 @@ pub const GAIT10DOF18MUSC: &str = "osm-Gait10dof18musc";
 /// actuators, the walk's IK and ground reactions, every frame), `None` (with a printed
 /// message) where it is absent.
 pub fn gait10dof18musc() -> Option<(Model, Drivers, LoadTable)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
-        .join(GAIT10DOF18MUSC);
-    if !dir.is_dir() {
-        println!("SKIPPED: {} is absent", dir.display());
-        return None;
-    }
+    let dir = shared_folder(GAIT10DOF18MUSC)?.join(GAIT10DOF18MUSC);
     let so = dir.join("WorkingWithStaticOptimizationTutorial");
-    let trial = load_trial(
+    Some(opensim_trial(
         &TrialFiles {
             model: &so.join("subject01.osim"),
             motion: &dir.join("subject01_walk_IK.mot"),
@@ -86,8 +96,6 @@ pub fn gait10dof18musc() -> Option<(Model, Drivers, LoadTable)> {
             actuators: &[&so.join("gait10dof18musc_Strong_actuators.xml")],
         },
         &DriverOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("gait10dof18musc trial: {e}"));
-    assert_eq!(trial.model.muscles.len(), 18);
-    Some((trial.model, trial.drivers, trial.loads))
+        18,
+    ))
 }
