@@ -804,7 +804,7 @@ impl Dual<'_> {
         };
         out.objective = objective;
         out.almost = false;
-        out.iterations = 0;
+        out.iterations = ws.iterations as u32;
         kkt <= KKT_TOLERANCE
     }
 }
@@ -915,6 +915,7 @@ pub fn solve_in(
     let warm_iterations = if started { ws.iterations } else { 0 };
     let ok = dual.start(ws, None) && solved(ws);
     ws.iterations += warm_iterations;
+    out.iterations = ws.iterations as u32;
     ok
 }
 

@@ -209,7 +209,8 @@ pub struct Solution {
     pub objective: f64,
     /// the solver reached its tolerances only approximately
     pub almost: bool,
-    /// interior-point iterations or simplex pivots (summed over min/max steps)
+    /// interior-point iterations, simplex pivots (summed over min/max steps) or dual Newton
+    /// iterations (those of a warm start that failed included)
     pub iterations: u32,
     /// the simplex bases (p = 1, min/max), the next frame's starting point
     pub basis: simplex::Basis,
