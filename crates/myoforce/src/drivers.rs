@@ -147,10 +147,8 @@ pub fn prepare(
     series: &CoordinateSeries,
     opts: &DriverOptions,
 ) -> Result<Drivers, DriverError> {
-    match without_repeated_samples(series)? {
-        Some(clean) => prepare_samples(model, &clean, opts),
-        None => prepare_samples(model, series, opts),
-    }
+    let clean = without_repeated_samples(series)?;
+    prepare_samples(model, clean.as_ref().unwrap_or(series), opts)
 }
 
 /// OpenSim writes a trial's last state twice, a rounding error apart in time (e.g.

@@ -450,10 +450,7 @@ fn accuracy(
     loads: &[JointLoad],
 ) -> (f64, f64) {
     buffers.reduced.copy_from(&ws.lambda);
-    ws.lambda.copy_from(&ws.d);
-    let mut lambda = std::mem::take(&mut ws.lambda);
-    ws.subtract_actuator_loads(buffers.forces.as_slice(), &mut lambda);
-    ws.lambda = lambda;
+    ws.reaction_right_side(buffers.forces.as_slice());
     ws.tree.solve_transpose(&mut ws.lambda);
     let (mut ef, mut em) = (0.0, 0.0);
     for (k, l) in loads.iter().enumerate() {

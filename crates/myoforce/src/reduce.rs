@@ -263,10 +263,7 @@ pub fn n_lead(ws: &Workspace) -> usize {
 /// with the dropped rows set to zero (their values are the residual of C_red f = d_red).
 /// Into `ws.lambda`. Needs the velocity analysis, `ws.d` and `ws.actuator_columns`.
 pub fn reactions(ws: &mut Workspace, forces: &[f64]) {
-    ws.lambda.copy_from(&ws.d);
-    let mut lambda = std::mem::take(&mut ws.lambda);
-    ws.subtract_actuator_loads(forces, &mut lambda);
-    ws.lambda = lambda;
+    ws.reaction_right_side(forces);
     ws.tree.solve_transpose(&mut ws.lambda);
     for &row in &ws.dropped_rows {
         ws.lambda[row] = 0.0;

@@ -63,7 +63,7 @@ pub struct Workspace {
     pub actuator_columns: DMatrix<f64>,
     /// per actuator, a bitset of `body_words` words of the bodies whose blocks of its column
     /// may be nonzero (every other block is zero): the columns are cleared, reduced and
-    /// applied over these blocks only ([`set_bits`])
+    /// applied over these blocks only ([`set_bits`] lists them)
     pub actuator_bodies: Vec<u64>,
     pub body_words: usize,
     /// the wrapping pass's buffers (crate::wrap), sized for the model's longest strand and
@@ -210,21 +210,19 @@ impl Workspace {
         }
     }
 
-    /// The bodies on which actuator `a`'s column may be nonzero, in increasing order.
-    pub fn actuator_bodies(&self, a: usize) -> impl Iterator<Item = usize> + '_ {
-        set_bits(&self.actuator_bodies[a * self.body_words..(a + 1) * self.body_words])
-    }
-
-    /// C_act f subtracted from `out` (6 nB), over the blocks the actuators act on.
-    pub fn subtract_actuator_loads(&self, forces: &[f64], out: &mut DVector<f64>) {
+    /// lambda = d - C_act f, the right side of the reaction solve (Eqn 2.27, 2.39), over the
+    /// blocks the actuators act on ([`Workspace::actuator_bodies`]).
+    pub fn reaction_right_side(&mut self, forces: &[f64]) {
+        self.lambda.copy_from(&self.d);
+        let words = self.body_words;
         for (a, &f) in forces.iter().enumerate() {
             if f == 0.0 {
                 continue;
             }
             let col = self.actuator_columns.column(a);
-            for i in self.actuator_bodies(a) {
+            for i in set_bits(&self.actuator_bodies[a * words..(a + 1) * words]) {
                 for k in 6 * i..6 * i + 6 {
-                    out[k] -= f * col[k];
+                    self.lambda[k] -= f * col[k];
                 }
             }
         }

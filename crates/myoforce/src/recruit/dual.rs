@@ -459,6 +459,22 @@ impl Dual<'_> {
     /// over the clipped ones at their unclipped argument. With constant weights only the
     /// variables whose state changed since the last assembly are moved (rank-one updates),
     /// unless many changed.
+    /// The Newton matrices from scratch ([`gram`]) at the weights and states in `ws`, which
+    /// they now hold.
+    fn rebuild(&self, ws: &mut DualWorkspace) {
+        gram(
+            self.pr.a.as_slice(),
+            self.pr.n_dof(),
+            &ws.w,
+            &ws.state,
+            &mut ws.nonzeros,
+            &mut ws.h_free,
+            &mut ws.h_clip,
+        );
+        ws.assigned.copy_from_slice(&ws.state);
+        ws.factored = None;
+    }
+
     fn assemble(&self, ws: &mut DualWorkspace) {
         let pr = self.pr;
         let m = pr.n_dof();
@@ -492,17 +508,7 @@ impl Dual<'_> {
                 ws.w[i] = if w.is_finite() && w > 0.0 { w } else { 0.0 };
             }
         }
-        gram(
-            a,
-            m,
-            &ws.w,
-            &ws.state,
-            &mut ws.nonzeros,
-            &mut ws.h_free,
-            &mut ws.h_clip,
-        );
-        ws.assigned.copy_from_slice(&ws.state);
-        ws.factored = None;
+        self.rebuild(ws);
     }
 
     /// Factors h_free + delta h_clip (plus a trace-relative ridge that keeps it definite
@@ -583,17 +589,7 @@ impl Dual<'_> {
                 *r += aij * v;
             }
         }
-        gram(
-            a,
-            m,
-            &ws.w,
-            &ws.state,
-            &mut ws.nonzeros,
-            &mut ws.h_free,
-            &mut ws.h_clip,
-        );
-        ws.assigned.copy_from_slice(&ws.state);
-        ws.factored = None;
+        self.rebuild(ws);
         if !self.newton_solve(ws, DELTA_MIN, false) || ws.d.iter().any(|v| !v.is_finite()) {
             return false;
         }

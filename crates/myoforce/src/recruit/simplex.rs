@@ -918,6 +918,21 @@ struct Piece {
     sign: f64,
 }
 
+/// Actuator `i`'s criterion scale and offset (alpha_i, beta_i) and bounds, `None` where
+/// they cannot make an LP (a scale or offset not finite, a bound NaN, the bounds crossed).
+fn actuator_data(problem: &Problem, i: usize) -> Option<(f64, f64, f64, f64)> {
+    let (al, be, lo, up) = (
+        problem.alpha[i],
+        problem.beta[i],
+        problem.lower[i],
+        problem.upper[i],
+    );
+    if !(al.is_finite() && be.is_finite()) || lo.is_nan() || up.is_nan() || lo > up {
+        return None;
+    }
+    Some((al, be, lo, up))
+}
+
 /// The linear criterion (polynomial, p = 1): sum |alpha_i z_i - beta_i| subject to A z = b
 /// and the bounds, as an LP in which an actuator whose kink z = beta_i / alpha_i lies
 /// strictly inside its bounds is split into a part above and a part below the kink.
@@ -941,15 +956,7 @@ pub fn linear_in(
     let mut offset = vec![0.0; na];
     let mut is_split = vec![false; na];
     for i in 0..na {
-        let (al, be, lo, up) = (
-            problem.alpha[i],
-            problem.beta[i],
-            problem.lower[i],
-            problem.upper[i],
-        );
-        if !(al.is_finite() && be.is_finite()) || lo.is_nan() || up.is_nan() || lo > up {
-            return None;
-        }
+        let (al, be, lo, up) = actuator_data(problem, i)?;
         let kink = if al != 0.0 { be / al } else { f64::NAN };
         let w = al.abs();
         let mut push = |sign: f64, c: f64, b: (f64, f64)| {
@@ -1122,15 +1129,7 @@ pub(super) fn minmax_step(
         if !active[i] {
             continue;
         }
-        let (al, be, lo, up) = (
-            problem.alpha[i],
-            problem.beta[i],
-            problem.lower[i],
-            problem.upper[i],
-        );
-        if !(al.is_finite() && be.is_finite()) || lo.is_nan() || up.is_nan() || lo > up {
-            return None;
-        }
+        let (al, be, lo, up) = actuator_data(problem, i)?;
         let signs: &[i8] = if i >= nm { &[1, -1] } else { &[1] };
         for &sg in signs {
             let sa = f64::from(sg) * al;
