@@ -4,6 +4,7 @@
 mod batch;
 mod c3d_cmd;
 mod ik;
+mod progress;
 mod scale;
 mod study;
 
@@ -334,7 +335,7 @@ fn run_spec(
 
 /// Prints a warning of the trial's assembly on stderr.
 fn warn(line: &str) {
-    eprintln!("{line}");
+    progress::eprint_line(line);
 }
 
 /// The exit codes (README.md, Commands): every frame solved; a failure while computing or
@@ -458,7 +459,12 @@ fn run(cli: Cli) -> Result<i32> {
             spec.external_loads = external_loads;
             drivers.apply(&mut spec.settings);
             let (outcome, report) =
-                myoforce_trial::inverse_dynamics_to_folder(&spec, &out, &mut warn)?;
+                myoforce_trial::inverse_dynamics_to_folder_with(
+                    &spec,
+                    &out,
+                    &mut warn,
+                    &mut progress::Progress::new(),
+                )?;
             print_report(&outcome, &report, &out);
             check_solved(&outcome, &out)?;
             Ok(unsolved_code(&outcome))
@@ -496,7 +502,13 @@ fn opensim_setup(setup: &Path, out: Option<&Path>) -> Result<i32> {
 
 /// Runs one trial and prints its report (`demo`, `run`); the exit code.
 fn run_and_report(spec: &TrialSpec, out: &Path) -> Result<i32> {
-    let (outcome, report) = myoforce_trial::run_to_folder(spec, None, out, &mut warn)?;
+    let (outcome, report) = myoforce_trial::run_to_folder_with(
+        spec,
+        None,
+        out,
+        &mut warn,
+        &mut progress::Progress::new(),
+    )?;
     print_report(&outcome, &report, out);
     check_solved(&outcome, out)?;
     Ok(unsolved_code(&outcome))

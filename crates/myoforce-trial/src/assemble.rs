@@ -8,8 +8,9 @@ use crate::error::TrialError;
 use crate::settings::{ShiftSpec, TrialSettings};
 use crate::spec::{ModelSource, MotionSource, TrialSpec};
 use myoforce::analysis::recruitment::Shift;
-use myoforce::loads::{self, LoadTable};
+use myoforce::loads::{self, LoadSampler, LoadTable};
 use myoforce::reactions::CuttingPlane;
+use myoforce::signal::chunks::DriverChunks;
 use myoforce::signal::drivers::{self, CoordinateSeries, Derivatives, DriverOptions, Drivers};
 use myoforce::{Model, ModelBuilder};
 use myoforce_io::storage::Storage;
@@ -285,21 +286,54 @@ impl Trial {
     /// [`Trial::prepare`] for inverse dynamics: unless the derivatives are set, q' and q'' of
     /// the one spline (OpenSim's InverseDynamicsTool; its Static Optimization differs).
     pub fn prepare_inverse_dynamics(&self) -> Result<Prepared, TrialError> {
+        self.prepare_with(&self.inverse_dynamics_options())
+    }
+
+    /// The driver options of inverse dynamics (see [`Trial::prepare_inverse_dynamics`]).
+    pub fn inverse_dynamics_options(&self) -> DriverOptions {
         let mut opts = self.driver_options.clone();
         if self.settings.derivatives.is_none() {
             opts.derivatives = Derivatives::Spline;
         }
-        self.prepare_with(&opts)
+        opts
+    }
+
+    /// The drivers for `opts` chunk by chunk ([`Trial::chunk`]); an error names the motion.
+    pub fn driver_chunks(&self, opts: &DriverOptions) -> Result<DriverChunks<'_>, TrialError> {
+        DriverChunks::new(&self.model, &self.series, opts).map_err(|e| self.motion_error(e))
+    }
+
+    fn motion_error(&self, error: drivers::DriverError) -> TrialError {
+        TrialError::Motion {
+            motion: self.motion_name.clone(),
+            error,
+        }
+    }
+
+    /// The drivers (a BallJoint's speeds as the settings say) and the loads of `frames` into
+    /// `drivers` and `loads`, as [`Trial::prepare_with`] makes them for the whole trial.
+    pub fn chunk(
+        &self,
+        chunks: &DriverChunks,
+        frames: std::ops::Range<usize>,
+        sampler: &mut LoadSampler,
+        drivers: &mut Drivers,
+        loads: &mut LoadTable,
+    ) -> Result<(), TrialError> {
+        chunks
+            .chunk(frames, drivers)
+            .map_err(|e| self.motion_error(e))?;
+        if !self.euler_rate_joints.is_empty() {
+            myoforce_osim::ball::euler_rate_speeds(&self.model, &self.euler_rate_joints, drivers);
+        }
+        sampler.sample(&self.model, &drivers.times, loads)?;
+        Ok(())
     }
 
     /// The drivers (a BallJoint's speeds as the settings say) and loads for `opts`.
     pub fn prepare_with(&self, opts: &DriverOptions) -> Result<Prepared, TrialError> {
-        let mut drivers = drivers::prepare(&self.model, &self.series, opts).map_err(|error| {
-            TrialError::Motion {
-                motion: self.motion_name.clone(),
-                error,
-            }
-        })?;
+        let mut drivers =
+            drivers::prepare(&self.model, &self.series, opts).map_err(|e| self.motion_error(e))?;
         if !self.euler_rate_joints.is_empty() {
             myoforce_osim::ball::euler_rate_speeds(
                 &self.model,

@@ -43,7 +43,9 @@ pub use report::RunReport;
 pub use run::RunOutcome;
 pub use settings::{CutSpec, ShiftSpec, TrialSettings};
 pub use setup_runner::{run_setup, ToolRun};
-pub use sink::{Analysis, Collected, FrameData, FrameOutcome, FrameSink, Tee, TrialInfo};
+pub use sink::{
+    Analysis, Collected, Discard, FrameData, FrameOutcome, FrameSink, Tee, TrialInfo,
+};
 pub use spec::{ModelSource, MotionSource, TrialSpec};
 pub use write::ResultWriter;
 
@@ -58,12 +60,24 @@ pub fn run_to_folder(
     out: &Path,
     warn: Warn,
 ) -> Result<(RunOutcome, RunReport), TrialError> {
+    run_to_folder_with(spec, edit, out, warn, &mut Discard)
+}
+
+/// [`run_to_folder`], the frames also handed to `also` (after the files and the report
+/// have them): a progress display.
+pub fn run_to_folder_with(
+    spec: &TrialSpec,
+    edit: Option<ModelEdit>,
+    out: &Path,
+    warn: Warn,
+    also: &mut dyn FrameSink,
+) -> Result<(RunOutcome, RunReport), TrialError> {
     let writer = ResultWriter::new(out);
     writer.check()?;
     let trial = Trial::assemble(spec, edit, warn)?;
-    let mut sink = Tee(writer, RunReport::default());
+    let mut sink = Tee(Tee(writer, RunReport::default()), also);
     let outcome = run::recruitment(&trial, &mut sink)?;
-    Ok((outcome, sink.1))
+    Ok((outcome, sink.0 .1))
 }
 
 /// What `myoforce inverse-dynamics` does: [`run_to_folder`] with inverse dynamics (the
@@ -73,10 +87,20 @@ pub fn inverse_dynamics_to_folder(
     out: &Path,
     warn: Warn,
 ) -> Result<(RunOutcome, RunReport), TrialError> {
+    inverse_dynamics_to_folder_with(spec, out, warn, &mut Discard)
+}
+
+/// [`inverse_dynamics_to_folder`], the frames also handed to `also`.
+pub fn inverse_dynamics_to_folder_with(
+    spec: &TrialSpec,
+    out: &Path,
+    warn: Warn,
+    also: &mut dyn FrameSink,
+) -> Result<(RunOutcome, RunReport), TrialError> {
     let writer = ResultWriter::new(out);
     writer.check()?;
     let trial = Trial::assemble(spec, None, warn)?;
-    let mut sink = Tee(writer, RunReport::default());
+    let mut sink = Tee(Tee(writer, RunReport::default()), also);
     let outcome = run::inverse_dynamics(&trial, &mut sink)?;
-    Ok((outcome, sink.1))
+    Ok((outcome, sink.0 .1))
 }

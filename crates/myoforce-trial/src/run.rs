@@ -1,18 +1,28 @@
 //! The analyses over an assembled [`Trial`]: inverse dynamics (2.4.3) and muscle recruitment
 //! (2.3-2.4), their frames handed to a [`FrameSink`] in order.
 //!
-//! The engine's trial loops return their whole tables, so the frames reach the sink after
-//! the loop; the sink interface already takes them one at a time, so that a per-frame engine
-//! loop can feed it without changing any sink.
+//! A trial is analysed in chunks of [`CHUNK_FRAMES`] frames: the chunk's drivers and loads
+//! ([`Trial::chunk`]), its frames solved into buffers reused from chunk to chunk, then handed
+//! to the sink, so that what the analysis holds does not grow with the trial (the sinks of
+//! this crate keep what they need as the frames come). The results do not depend on the
+//! chunk size: recruitment starts each frame from the previous solved frame's solution,
+//! across chunks too, so a trial's frames are solved in order, one after the other;
+//! inverse dynamics' frames are independent.
 
 use crate::assemble::Trial;
 use crate::error::TrialError;
 use crate::sink::{Analysis, FrameData, FrameOutcome, FrameSink, TrialInfo};
-use myoforce::analysis::inverse_dynamics::{self, FrameStatus};
-use myoforce::analysis::recruitment::{run_with_cuts, Status};
+use myoforce::analysis::inverse_dynamics::{self, FrameStatus, InverseDynamicsResults};
+use myoforce::analysis::recruitment::{Recruitment, RecruitmentResults, Status};
+use myoforce::loads::{self, LoadSampler, LoadTable};
 use myoforce::reactions::CuttingPlane;
+use myoforce::signal::drivers::Drivers;
 use myoforce::Workspace;
+use std::ops::Range;
 use std::time::Instant;
+
+/// Frames analysed per chunk.
+pub const CHUNK_FRAMES: usize = 1024;
 
 /// What an analysis gives besides its frames.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,48 +35,77 @@ pub struct RunOutcome {
     pub cpu_seconds: f64,
 }
 
+/// The chunks of `n` frames, `size` frames each (the last shorter).
+fn chunks(n: usize, size: usize) -> impl Iterator<Item = Range<usize>> {
+    let size = size.max(1);
+    (0..n.div_ceil(size)).map(move |k| k * size..((k + 1) * size).min(n))
+}
+
+/// A chunk's inputs, reused from chunk to chunk.
+#[derive(Default)]
+struct ChunkInputs {
+    drivers: Drivers,
+    loads: LoadTable,
+}
+
 /// Inverse dynamics over every analysed frame.
 pub fn inverse_dynamics(trial: &Trial, sink: &mut dyn FrameSink) -> Result<RunOutcome, TrialError> {
+    inverse_dynamics_in_chunks(trial, sink, CHUNK_FRAMES)
+}
+
+/// [`inverse_dynamics`] with `chunk_frames` frames a chunk.
+pub fn inverse_dynamics_in_chunks(
+    trial: &Trial,
+    sink: &mut dyn FrameSink,
+    chunk_frames: usize,
+) -> Result<RunOutcome, TrialError> {
     let start = Instant::now();
     let m = &trial.model;
-    let p = trial.prepare_inverse_dynamics()?;
+    let source = trial.driver_chunks(&trial.inverse_dynamics_options())?;
+    loads::check_range(m, source.times())?;
     let mut ws = Workspace::new(m);
-    let res = inverse_dynamics::run(m, &p.drivers, &p.loads, &mut ws);
-    let seconds = start.elapsed().as_secs_f64();
+    let mut seconds = start.elapsed().as_secs_f64();
     let info = TrialInfo {
         model: m,
-        times: &res.times,
+        times: source.times(),
         analysis: Analysis::InverseDynamics,
         cut_names: &[],
     };
     let (nj, nc) = (m.joints.len(), m.coordinates.len());
+    let (mut input, mut sampler) = (ChunkInputs::default(), LoadSampler::new(m));
+    let mut res = InverseDynamicsResults::default();
+    let mut n_solved = 0;
     sink.begin(&info)?;
-    for (f, status) in res.status.iter().enumerate() {
-        sink.frame(
-            &info,
-            &FrameData {
-                index: f,
-                time: res.times[f],
-                outcome: FrameOutcome::InverseDynamics {
-                    status,
-                    residual: res.residual[f],
+    for frames in chunks(source.n_frames(), chunk_frames) {
+        let solve = Instant::now();
+        let first = frames.start;
+        trial.chunk(&source, frames, &mut sampler, &mut input.drivers, &mut input.loads)?;
+        inverse_dynamics::run_chunk(m, &input.drivers, &input.loads, &mut ws, &mut res);
+        seconds += solve.elapsed().as_secs_f64();
+        for (f, status) in res.status.iter().enumerate() {
+            n_solved += usize::from(*status == FrameStatus::Solved);
+            sink.frame(
+                &info,
+                &FrameData {
+                    index: first + f,
+                    time: res.times[f],
+                    outcome: FrameOutcome::InverseDynamics {
+                        status,
+                        residual: res.residual[f],
+                    },
+                    joint_loads: &res.joint_loads[f * nj..(f + 1) * nj],
+                    generalized_forces: &res.generalized_forces[f * nc..(f + 1) * nc],
+                    forces: &[],
+                    activations: &[],
+                    internal_loads: &[],
                 },
-                joint_loads: &res.joint_loads[f * nj..(f + 1) * nj],
-                generalized_forces: &res.generalized_forces[f * nc..(f + 1) * nc],
-                forces: &[],
-                activations: &[],
-                internal_loads: &[],
-            },
-        )?;
+            )?;
+        }
     }
     sink.finish(&info)?;
     Ok(RunOutcome {
-        n_frames: res.times.len(),
-        n_solved: res
-            .status
-            .iter()
-            .filter(|s| **s == FrameStatus::Solved)
-            .count(),
+        n_frames: source.n_frames(),
+        n_solved,
         seconds,
         cpu_seconds: 0.0,
     })
@@ -75,6 +114,15 @@ pub fn inverse_dynamics(trial: &Trial, sink: &mut dyn FrameSink) -> Result<RunOu
 /// Muscle recruitment over every analysed frame, with the trial's criterion, shift and
 /// cutting planes. A frame that cannot be solved is a frame of the outcome, not an error.
 pub fn recruitment(trial: &Trial, sink: &mut dyn FrameSink) -> Result<RunOutcome, TrialError> {
+    recruitment_in_chunks(trial, sink, CHUNK_FRAMES)
+}
+
+/// [`recruitment`] with `chunk_frames` frames a chunk.
+pub fn recruitment_in_chunks(
+    trial: &Trial,
+    sink: &mut dyn FrameSink,
+    chunk_frames: usize,
+) -> Result<RunOutcome, TrialError> {
     let m = &trial.model;
     let settings = trial.settings.recruit_settings_for(m);
     let shift = trial.shift()?;
@@ -83,17 +131,17 @@ pub fn recruitment(trial: &Trial, sink: &mut dyn FrameSink) -> Result<RunOutcome
         return Err(TrialError::NoActuators);
     }
     let start = Instant::now();
-    let p = trial.prepare()?;
+    let source = trial.driver_chunks(&trial.driver_options)?;
+    loads::check_range(m, source.times())?;
     let mut ws = Workspace::new(m);
     let planes: Vec<CuttingPlane> = cuts.iter().map(|c| c.1).collect();
-    let cpu_start = thread_cpu_seconds();
-    let res = run_with_cuts(m, &p.drivers, &p.loads, &settings, &shift, &planes, &mut ws);
-    let cpu_seconds = thread_cpu_seconds() - cpu_start;
-    let seconds = start.elapsed().as_secs_f64();
     let cut_names: Vec<String> = cuts.into_iter().map(|c| c.0).collect();
+    let mut engine = Recruitment::new(m, &settings, &shift, &planes, &ws);
+    let mut seconds = start.elapsed().as_secs_f64();
+    let mut cpu_seconds = 0.0;
     let info = TrialInfo {
         model: m,
-        times: &res.times,
+        times: source.times(),
         analysis: Analysis::Recruitment(settings),
         cut_names: &cut_names,
     };
@@ -103,30 +151,38 @@ pub fn recruitment(trial: &Trial, sink: &mut dyn FrameSink) -> Result<RunOutcome
         m.n_actuators(),
         cut_names.len(),
     );
+    let (mut input, mut sampler) = (ChunkInputs::default(), LoadSampler::new(m));
+    let mut res = RecruitmentResults::default();
+    let mut n_solved = 0;
     sink.begin(&info)?;
-    for (f, report) in res.frames.iter().enumerate() {
-        sink.frame(
-            &info,
-            &FrameData {
-                index: f,
-                time: res.times[f],
-                outcome: FrameOutcome::Recruitment(report),
-                joint_loads: &res.joint_loads[f * nj..(f + 1) * nj],
-                generalized_forces: &res.generalized_forces[f * nc..(f + 1) * nc],
-                forces: &res.forces[f * na..(f + 1) * na],
-                activations: &res.activations[f * na..(f + 1) * na],
-                internal_loads: &res.internal_loads[f * nk..(f + 1) * nk],
-            },
-        )?;
+    for frames in chunks(source.n_frames(), chunk_frames) {
+        let (solve, cpu_start) = (Instant::now(), thread_cpu_seconds());
+        let first = frames.start;
+        trial.chunk(&source, frames, &mut sampler, &mut input.drivers, &mut input.loads)?;
+        engine.chunk(&input.drivers, &input.loads, &mut ws, &mut res);
+        cpu_seconds += thread_cpu_seconds() - cpu_start;
+        seconds += solve.elapsed().as_secs_f64();
+        for (f, report) in res.frames.iter().enumerate() {
+            n_solved += usize::from(report.status == Status::Solved);
+            sink.frame(
+                &info,
+                &FrameData {
+                    index: first + f,
+                    time: res.times[f],
+                    outcome: FrameOutcome::Recruitment(report),
+                    joint_loads: &res.joint_loads[f * nj..(f + 1) * nj],
+                    generalized_forces: &res.generalized_forces[f * nc..(f + 1) * nc],
+                    forces: &res.forces[f * na..(f + 1) * na],
+                    activations: &res.activations[f * na..(f + 1) * na],
+                    internal_loads: &res.internal_loads[f * nk..(f + 1) * nk],
+                },
+            )?;
+        }
     }
     sink.finish(&info)?;
     Ok(RunOutcome {
-        n_frames: res.times.len(),
-        n_solved: res
-            .frames
-            .iter()
-            .filter(|f| f.status == Status::Solved)
-            .count(),
+        n_frames: source.n_frames(),
+        n_solved,
         seconds,
         cpu_seconds,
     })

@@ -129,6 +129,15 @@ impl<A: FrameSink, B: FrameSink> FrameSink for Tee<A, B> {
     }
 }
 
+/// A sink that keeps nothing.
+pub struct Discard;
+
+impl FrameSink for Discard {
+    fn frame(&mut self, _trial: &TrialInfo, _frame: &FrameData) -> Result<(), TrialError> {
+        Ok(())
+    }
+}
+
 /// Every frame kept in memory, frame-major (`joint_loads[frame * n_joints + joint]`, ...).
 #[derive(Debug, Clone, Default)]
 pub struct Collected {

@@ -34,8 +34,8 @@ impl FrameStatus {
     }
 }
 
-/// Results of every frame: frame-major tables.
-#[derive(Debug, Clone)]
+/// Results of every frame (or of a chunk of frames): frame-major tables.
+#[derive(Debug, Clone, Default)]
 pub struct InverseDynamicsResults {
     pub times: Vec<f64>,
     pub status: Vec<FrameStatus>,
@@ -59,23 +59,41 @@ pub fn frame(
     Ok(())
 }
 
-/// Runs every frame of a trial.
+/// Runs every frame of a trial (one chunk: [`run_chunk`]).
 pub fn run(
     model: &Model,
     drivers: &Drivers,
     loads: &LoadTable,
     ws: &mut Workspace,
 ) -> InverseDynamicsResults {
+    let mut out = InverseDynamicsResults::default();
+    run_chunk(model, drivers, loads, ws, &mut out);
+    out
+}
+
+/// Runs the frames of `drivers` with their `loads` into `out` (its buffers reused: it holds
+/// these frames only). The frames are independent of each other: a trial is the same run
+/// whole or chunk after chunk, in any order.
+pub fn run_chunk(
+    model: &Model,
+    drivers: &Drivers,
+    loads: &LoadTable,
+    ws: &mut Workspace,
+    out: &mut InverseDynamicsResults,
+) {
     let nf = drivers.n_frames();
     let nj = model.joints.len();
     let nc = model.coordinates.len();
-    let mut out = InverseDynamicsResults {
-        times: drivers.times.clone(),
-        status: Vec::with_capacity(nf),
-        joint_loads: vec![JointLoad::default(); nf * nj],
-        generalized_forces: vec![f64::NAN; nf * nc],
-        residual: vec![(f64::NAN, f64::NAN); nf],
-    };
+    out.times.clear();
+    out.times.extend_from_slice(&drivers.times);
+    out.status.clear();
+    out.status.reserve(nf);
+    out.joint_loads.clear();
+    out.joint_loads.resize(nf * nj, JointLoad::default());
+    out.generalized_forces.clear();
+    out.generalized_forces.resize(nf * nc, f64::NAN);
+    out.residual.clear();
+    out.residual.resize(nf, (f64::NAN, f64::NAN));
     for f in 0..nf {
         drivers.frame(f, &mut ws.q, &mut ws.qd, &mut ws.qdd);
         match frame(model, loads.frame(f), ws) {
@@ -92,5 +110,4 @@ pub fn run(
             Err(e) => out.status.push(FrameStatus::Singular(e.to_string())),
         }
     }
-    out
 }

@@ -121,8 +121,8 @@ pub struct FrameReport {
     pub almost_solved: bool,
 }
 
-/// Results of a trial, frame-major.
-#[derive(Debug, Clone)]
+/// Results of a trial (or of a chunk of its frames), frame-major.
+#[derive(Debug, Clone, Default)]
 pub struct RecruitmentResults {
     pub times: Vec<f64>,
     pub frames: Vec<FrameReport>,
@@ -132,9 +132,6 @@ pub struct RecruitmentResults {
     pub activations: Vec<f64>,
     /// `joint_loads[frame * n_joints + joint]`: joint contact loads with the muscles
     pub joint_loads: Vec<JointLoad>,
-    /// the recruitment's solution in the scaled variables with its multipliers (normalized
-    /// criterion) of the reduced equalities, per frame (empty where unsolved)
-    pub multipliers: Vec<Solution>,
     /// `generalized_forces[frame * n_coordinates + c]`: inverse dynamics (2.4.3), N or N m
     pub generalized_forces: Vec<f64>,
     /// `internal_loads[frame * n_cuts + k]`: force (N) and moment (N m) about the plane's
@@ -157,7 +154,8 @@ pub fn run(
     run_with_cuts(model, drivers, loads, settings, shift, &[], ws)
 }
 
-/// [`run`], also computing the internal loads across `cuts` (2.4.4) on every solved frame.
+/// [`run`], also computing the internal loads across `cuts` (2.4.4) on every solved frame:
+/// the whole trial as one chunk of a [`Recruitment`].
 pub fn run_with_cuts(
     model: &Model,
     drivers: &Drivers,
@@ -167,69 +165,119 @@ pub fn run_with_cuts(
     cuts: &[reactions::CuttingPlane],
     ws: &mut Workspace,
 ) -> RecruitmentResults {
-    let nf = drivers.n_frames();
-    let (na, nj, nc, nk) = (
-        model.n_actuators(),
-        model.joints.len(),
-        model.coordinates.len(),
-        cuts.len(),
-    );
-    let mut out = RecruitmentResults::unsolved(model, &drivers.times, nk);
-    let mut trial = Trial::new(model, settings, cuts, ws);
-    // every frame's solution has its buffers before the loop; the frame's solution is
-    // swapped into place, the previous frame's is the warm start
-    out.multipliers
-        .extend((0..nf).map(|_| trial.sized_solution()));
-    let mut previous_solved = false;
-    for f in 0..nf {
-        let t = drivers.times[f];
-        drivers.frame(f, &mut ws.q, &mut ws.qd, &mut ws.qdd);
-        shift.at(t, &mut trial.shift);
-        let start = Instant::now();
-        let mut report = FrameReport::unsolved(t);
-        let previous = if previous_solved {
-            Some(&out.multipliers[f - 1])
-        } else {
-            None
-        };
-        let mut row = FrameRow {
-            generalized_forces: &mut out.generalized_forces[f * nc..(f + 1) * nc],
-            joint_loads: &mut out.joint_loads[f * nj..(f + 1) * nj],
-            internal_loads: &mut out.internal_loads[f * nk..(f + 1) * nk],
-            forces: &mut out.forces[f * na..(f + 1) * na],
-            activations: &mut out.activations[f * na..(f + 1) * na],
-        };
-        match trial.frame(ws, loads.frame(f), previous, &mut report, &mut row) {
-            Ok(()) => {
-                std::mem::swap(&mut out.multipliers[f], &mut trial.solution);
-                previous_solved = true;
-            }
-            Err((status, reason)) => {
-                previous_solved = false;
-                report.status = status;
-                report.reason = Some(reason);
-            }
-        }
-        report.solve_us = start.elapsed().as_secs_f64() * 1e6;
-        out.frames.push(report);
-    }
+    let mut out = RecruitmentResults::default();
+    Recruitment::new(model, settings, shift, cuts, ws).chunk(drivers, loads, ws, &mut out);
     out
 }
 
-impl RecruitmentResults {
-    /// Results of a trial at `times` before any frame is solved (forces NaN).
-    fn unsolved(model: &Model, times: &[f64], n_cuts: usize) -> Self {
-        let (nf, na) = (times.len(), model.n_actuators());
-        RecruitmentResults {
-            times: times.to_vec(),
-            frames: Vec::with_capacity(nf),
-            forces: vec![f64::NAN; nf * na],
-            activations: vec![f64::NAN; nf * na],
-            joint_loads: vec![JointLoad::default(); nf * model.joints.len()],
-            multipliers: Vec::with_capacity(nf),
-            generalized_forces: vec![f64::NAN; nf * model.coordinates.len()],
-            internal_loads: vec![[f64::NAN; 6]; nf * n_cuts],
+/// The frame loop of a recruitment, run over a trial's frames one chunk after the other
+/// (the drivers and loads of a chunk's frames in, the chunk's results out), so that what a
+/// long trial keeps in memory is one chunk. Each frame starts its solution from the
+/// previous solved frame's (across chunks too): the frames depend on each other, so the
+/// chunks of one trial are solved in order, and the results do not depend on the chunk
+/// size.
+pub struct Recruitment<'a> {
+    trial: Trial<'a>,
+    shift: &'a Shift,
+    /// the last solved frame's solution, the next frame's warm start
+    previous: Solution,
+    previous_solved: bool,
+}
+
+impl<'a> Recruitment<'a> {
+    pub fn new(
+        model: &'a Model,
+        settings: &'a RecruitSettings,
+        shift: &'a Shift,
+        cuts: &'a [reactions::CuttingPlane],
+        ws: &Workspace,
+    ) -> Self {
+        let trial = Trial::new(model, settings, cuts, ws);
+        let previous = trial.sized_solution();
+        Recruitment {
+            trial,
+            shift,
+            previous,
+            previous_solved: false,
         }
+    }
+
+    /// Solves the frames of `drivers` (the next frames of the trial, in order) with their
+    /// `loads` into `out` (its buffers reused: it holds these frames only).
+    pub fn chunk(
+        &mut self,
+        drivers: &Drivers,
+        loads: &LoadTable,
+        ws: &mut Workspace,
+        out: &mut RecruitmentResults,
+    ) {
+        let model = self.trial.model;
+        let nf = drivers.n_frames();
+        let (na, nj, nc, nk) = (
+            model.n_actuators(),
+            model.joints.len(),
+            model.coordinates.len(),
+            self.trial.cuts.len(),
+        );
+        out.reset(model, &drivers.times, nk);
+        for f in 0..nf {
+            let t = drivers.times[f];
+            drivers.frame(f, &mut ws.q, &mut ws.qd, &mut ws.qdd);
+            self.shift.at(t, &mut self.trial.shift);
+            let start = Instant::now();
+            let mut report = FrameReport::unsolved(t);
+            let previous = self.previous_solved.then_some(&self.previous);
+            let mut row = FrameRow {
+                generalized_forces: &mut out.generalized_forces[f * nc..(f + 1) * nc],
+                joint_loads: &mut out.joint_loads[f * nj..(f + 1) * nj],
+                internal_loads: &mut out.internal_loads[f * nk..(f + 1) * nk],
+                forces: &mut out.forces[f * na..(f + 1) * na],
+                activations: &mut out.activations[f * na..(f + 1) * na],
+            };
+            match self
+                .trial
+                .frame(ws, loads.frame(f), previous, &mut report, &mut row)
+            {
+                Ok(()) => {
+                    // the solution becomes the warm start; the next frame solves into the
+                    // old one's buffers, emptied as a fresh solution is
+                    std::mem::swap(&mut self.previous, &mut self.trial.solution);
+                    self.trial.solution.clear();
+                    self.previous_solved = true;
+                }
+                Err((status, reason)) => {
+                    self.previous_solved = false;
+                    report.status = status;
+                    report.reason = Some(reason);
+                }
+            }
+            report.solve_us = start.elapsed().as_secs_f64() * 1e6;
+            out.frames.push(report);
+        }
+    }
+}
+
+impl RecruitmentResults {
+    /// The results of frames at `times` before any is solved (forces NaN), in the buffers
+    /// already held.
+    fn reset(&mut self, model: &Model, times: &[f64], n_cuts: usize) {
+        let (nf, na) = (times.len(), model.n_actuators());
+        self.times.clear();
+        self.times.extend_from_slice(times);
+        self.frames.clear();
+        self.frames.reserve(nf);
+        let fill = |v: &mut Vec<f64>, n: usize| {
+            v.clear();
+            v.resize(n, f64::NAN);
+        };
+        fill(&mut self.forces, nf * na);
+        fill(&mut self.activations, nf * na);
+        fill(&mut self.generalized_forces, nf * model.coordinates.len());
+        self.joint_loads.clear();
+        self.joint_loads
+            .resize(nf * model.joints.len(), JointLoad::default());
+        self.internal_loads.clear();
+        self.internal_loads.resize(nf * n_cuts, [f64::NAN; 6]);
     }
 }
 

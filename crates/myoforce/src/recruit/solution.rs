@@ -22,6 +22,21 @@ pub struct Solution {
     pub basis: Basis,
 }
 
+impl Solution {
+    /// Empties the solution, keeping its buffers: what a fresh one holds (the solvers write
+    /// every entry they return).
+    pub fn clear(&mut self) {
+        self.z.clear();
+        self.y.clear();
+        self.lower_multiplier.clear();
+        self.upper_multiplier.clear();
+        self.objective = 0.0;
+        self.almost = false;
+        self.iterations = 0;
+        self.basis = Basis::default();
+    }
+}
+
 /// Which path solved a frame's recruitment ([`solve_into`](super::solve_into)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolvedBy {

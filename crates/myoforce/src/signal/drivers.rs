@@ -70,7 +70,7 @@ pub struct DriverOptions {
 }
 
 /// Coordinate values (rad, m), speeds and accelerations at the analysed frames.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Drivers {
     pub times: Vec<f64>,
     pub n_coordinates: usize,
@@ -165,7 +165,7 @@ pub fn prepare(
 /// t = 2.99999999999998 and 3). Differentiating across such a step amplifies rounding
 /// noise without bound, so a sample within 1e-9 of the trial's duration after the previous
 /// one is dropped when it repeats its values, and is an error otherwise.
-fn without_repeated_samples(
+pub(super) fn without_repeated_samples(
     series: &CoordinateSeries,
 ) -> Result<Option<CoordinateSeries>, DriverError> {
     let t = &series.times;
@@ -225,7 +225,7 @@ pub fn frame_times(
 
 /// The checks of the time column, OpenSim's filter grid where it applies, and the samples
 /// of that grid (or of the motion's) analysed: every `step`-th in the range and its last.
-fn select_frames(
+pub(super) fn select_frames(
     series: &CoordinateSeries,
     opts: &DriverOptions,
 ) -> Result<(Option<OpenSimGrid>, Vec<usize>), DriverError> {
@@ -427,7 +427,7 @@ fn prepare_samples(
 
 /// The grid of OpenSim's filter ([`LowpassFilter::OpenSim`]): the padded times and, where
 /// they are not uniform, the resampled ones.
-struct OpenSimGrid {
+pub(super) struct OpenSimGrid {
     /// half the motion's length: samples padded at each end
     pad: usize,
     /// the grid the filter and the spline use (the padded times, or their resampling)
