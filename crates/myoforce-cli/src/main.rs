@@ -458,13 +458,12 @@ fn run(cli: Cli) -> Result<i32> {
             spec.motion = motion.map_or(MotionSource::Default, MotionSource::File);
             spec.external_loads = external_loads;
             drivers.apply(&mut spec.settings);
-            let (outcome, report) =
-                myoforce_trial::inverse_dynamics_to_folder_with(
-                    &spec,
-                    &out,
-                    &mut warn,
-                    &mut progress::Progress::new(),
-                )?;
+            let (outcome, report) = myoforce_trial::inverse_dynamics_to_folder_with(
+                &spec,
+                &out,
+                &mut warn,
+                &mut progress::Progress::new(),
+            )?;
             print_report(&outcome, &report, &out);
             check_solved(&outcome, &out)?;
             Ok(unsolved_code(&outcome))

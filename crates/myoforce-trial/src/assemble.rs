@@ -233,10 +233,15 @@ impl Trial {
         warn: Warn,
     ) -> Result<Trial, TrialError> {
         spec.settings.validate()?;
-        let input = ModelInput::assemble(spec, edit, warn)?;
+        let mut input = ModelInput::assemble(spec, edit, warn)?;
         let skeleton = input.build()?;
+        if input.opensim_loads.is_empty() {
+            // the model has the load data now; only OpenSim's loads are rebuilt below
+            input.builder.external_loads.clear();
+        }
         let (table, motion_name, degrees) = read_motion(spec, &input, warn)?;
         let mut series = motion::coordinate_series(&skeleton, &table, degrees)?;
+        drop(table);
         let mut held_coordinates = Vec::new();
         if let Some(osim) = &input.osim {
             held_coordinates =

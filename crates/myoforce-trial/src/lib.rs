@@ -43,9 +43,7 @@ pub use report::RunReport;
 pub use run::RunOutcome;
 pub use settings::{CutSpec, ShiftSpec, TrialSettings};
 pub use setup_runner::{run_setup, ToolRun};
-pub use sink::{
-    Analysis, Collected, Discard, FrameData, FrameOutcome, FrameSink, Tee, TrialInfo,
-};
+pub use sink::{Analysis, Collected, Discard, FrameData, FrameOutcome, FrameSink, Tee, TrialInfo};
 pub use spec::{ModelSource, MotionSource, TrialSpec};
 pub use write::ResultWriter;
 

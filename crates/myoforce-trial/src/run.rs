@@ -79,7 +79,13 @@ pub fn inverse_dynamics_in_chunks(
     for frames in chunks(source.n_frames(), chunk_frames) {
         let solve = Instant::now();
         let first = frames.start;
-        trial.chunk(&source, frames, &mut sampler, &mut input.drivers, &mut input.loads)?;
+        trial.chunk(
+            &source,
+            frames,
+            &mut sampler,
+            &mut input.drivers,
+            &mut input.loads,
+        )?;
         inverse_dynamics::run_chunk(m, &input.drivers, &input.loads, &mut ws, &mut res);
         seconds += solve.elapsed().as_secs_f64();
         for (f, status) in res.status.iter().enumerate() {
@@ -158,7 +164,13 @@ pub fn recruitment_in_chunks(
     for frames in chunks(source.n_frames(), chunk_frames) {
         let (solve, cpu_start) = (Instant::now(), thread_cpu_seconds());
         let first = frames.start;
-        trial.chunk(&source, frames, &mut sampler, &mut input.drivers, &mut input.loads)?;
+        trial.chunk(
+            &source,
+            frames,
+            &mut sampler,
+            &mut input.drivers,
+            &mut input.loads,
+        )?;
         engine.chunk(&input.drivers, &input.loads, &mut ws, &mut res);
         cpu_seconds += thread_cpu_seconds() - cpu_start;
         seconds += solve.elapsed().as_secs_f64();

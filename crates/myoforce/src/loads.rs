@@ -47,10 +47,7 @@ pub fn check_range(model: &Model, times: &[f64]) -> Result<(), LoadRangeError> {
     for load in &model.external_loads {
         let (first, last) = (load.times[0], *load.times.last().unwrap());
         let tol = 1e-6 * (last - first).abs().max(1e-3);
-        if let Some(&t) = times
-            .iter()
-            .find(|&&t| t < first - tol || t > last + tol)
-        {
+        if let Some(&t) = times.iter().find(|&&t| t < first - tol || t > last + tol) {
             return Err(LoadRangeError {
                 load: load.name.clone(),
                 first,
