@@ -17,9 +17,8 @@
 //! eccentric_slope_near_vmax = 0.15
 //! ```
 
-use myoforce::physiology::millard::{ActiveForceLengthParams, ForceVelocityParams};
-use myoforce::physiology::thelen::Thelen2003Curves;
-use myoforce::physiology::{MuscleClass, MuscleProperties, PhysiologySpec};
+use myoforce::physiology::opensim_properties::{Part, PropertySource};
+use myoforce::physiology::{MuscleClass, PhysiologySpec};
 use serde::Deserialize;
 use std::fmt::Write;
 
@@ -163,110 +162,87 @@ impl PhysiologyToml {
                 foreign.join(", ")
             ));
         }
-        let fl = |d: ActiveForceLengthParams| match &self.active_force_length {
-            None => d,
-            Some(t) => ActiveForceLengthParams {
-                min_norm_active_fiber_length: t
-                    .min_norm_active_fiber_length
-                    .unwrap_or(d.min_norm_active_fiber_length),
-                transition_norm_fiber_length: t
-                    .transition_norm_fiber_length
-                    .unwrap_or(d.transition_norm_fiber_length),
-                max_norm_active_fiber_length: t
-                    .max_norm_active_fiber_length
-                    .unwrap_or(d.max_norm_active_fiber_length),
-                shallow_ascending_slope: t
-                    .shallow_ascending_slope
-                    .unwrap_or(d.shallow_ascending_slope),
-                minimum_value: t.minimum_value.unwrap_or(d.minimum_value),
-            },
+        let source = &mut Table {
+            table: &self,
+            max_isometric_force,
         };
-        let fv = || {
-            let d = ForceVelocityParams::default();
-            match &self.force_velocity {
-                None => d,
-                Some(t) => ForceVelocityParams {
-                    concentric_slope_at_vmax: t
-                        .concentric_slope_at_vmax
-                        .unwrap_or(d.concentric_slope_at_vmax),
-                    concentric_slope_near_vmax: t
-                        .concentric_slope_near_vmax
-                        .unwrap_or(d.concentric_slope_near_vmax),
-                    isometric_slope: t.isometric_slope.unwrap_or(d.isometric_slope),
-                    eccentric_slope_at_vmax: t
-                        .eccentric_slope_at_vmax
-                        .unwrap_or(d.eccentric_slope_at_vmax),
-                    eccentric_slope_near_vmax: t
-                        .eccentric_slope_near_vmax
-                        .unwrap_or(d.eccentric_slope_near_vmax),
-                    max_eccentric_velocity_force_multiplier: t
-                        .max_eccentric_velocity_force_multiplier
-                        .unwrap_or(d.max_eccentric_velocity_force_multiplier),
-                    concentric_curviness: t.concentric_curviness.unwrap_or(d.concentric_curviness),
-                    eccentric_curviness: t.eccentric_curviness.unwrap_or(d.eccentric_curviness),
-                },
-            }
-        };
-        let max_angle = self.maximum_pennation_angle.unwrap_or(0.1f64.acos());
-        let class = match self.class.as_str() {
-            "Thelen2003Muscle" => {
-                let d = Thelen2003Curves::default();
-                MuscleClass::Thelen2003 {
-                    curves: Thelen2003Curves {
-                        kshape_active: self.kshape_active.unwrap_or(d.kshape_active),
-                        af: self.af.unwrap_or(d.af),
-                        flen: self.flen.unwrap_or(d.flen),
-                        fv_linear_extrap_threshold: self
-                            .fv_linear_extrap_threshold
-                            .unwrap_or(d.fv_linear_extrap_threshold),
-                    },
-                    maximum_pennation_angle: max_angle,
-                    fmax_tendon_strain: self.fmax_tendon_strain.unwrap_or(0.04),
-                    fmax_muscle_strain: self.fmax_muscle_strain.unwrap_or(0.6),
-                    kshape_passive: self.kshape_passive.unwrap_or(5.0),
+        match PhysiologySpec::from_opensim(&self.class, source) {
+            Ok(Some(spec)) => Ok(spec),
+            Ok(None) => Err(format!(
+                "physiology class '{}' is not one myoforce knows; use {CLASSES}",
+                self.class
+            )),
+            Err(never) => match never {},
+        }
+    }
+}
+
+/// The `[muscle.physiology]` table by OpenSim's property names.
+struct Table<'a> {
+    table: &'a PhysiologyToml,
+    max_isometric_force: f64,
+}
+
+impl PropertySource for Table<'_> {
+    type Error = std::convert::Infallible;
+
+    fn number(&mut self, part: Part, name: &'static str) -> Result<Option<f64>, Self::Error> {
+        let t = self.table;
+        Ok(match part {
+            Part::Muscle => match name {
+                "max_isometric_force" => Some(self.max_isometric_force),
+                "optimal_fiber_length" => t.optimal_fiber_length,
+                "tendon_slack_length" => t.tendon_slack_length,
+                "pennation_angle_at_optimal" => t.pennation_angle_at_optimal,
+                "max_contraction_velocity" => t.max_contraction_velocity,
+                "maximum_pennation_angle" => t.maximum_pennation_angle,
+                "KshapeActive" => t.kshape_active,
+                "Af" => t.af,
+                "Flen" => t.flen,
+                "fv_linear_extrap_threshold" => t.fv_linear_extrap_threshold,
+                "FmaxTendonStrain" => t.fmax_tendon_strain,
+                "FmaxMuscleStrain" => t.fmax_muscle_strain,
+                "KshapePassive" => t.kshape_passive,
+                "fiber_damping" => t.fiber_damping,
+                "active_force_width_scale" => t.active_force_width_scale,
+                "passive_fiber_strain_at_one_norm_force" => {
+                    t.passive_fiber_strain_at_one_norm_force
                 }
+                "tendon_strain_at_one_norm_force" => t.tendon_strain_at_one_norm_force,
+                _ => None,
+            },
+            Part::ActiveForceLengthCurve => {
+                t.active_force_length.as_ref().and_then(|c| match name {
+                    "min_norm_active_fiber_length" => c.min_norm_active_fiber_length,
+                    "transition_norm_fiber_length" => c.transition_norm_fiber_length,
+                    "max_norm_active_fiber_length" => c.max_norm_active_fiber_length,
+                    "shallow_ascending_slope" => c.shallow_ascending_slope,
+                    "minimum_value" => c.minimum_value,
+                    _ => None,
+                })
             }
-            "Millard2012EquilibriumMuscle" => MuscleClass::Millard2012Equilibrium {
-                active_force_length: fl(ActiveForceLengthParams::default()),
-                force_velocity: fv(),
-                maximum_pennation_angle: max_angle,
-                fiber_damping: self.fiber_damping.unwrap_or(0.1),
-                ignore_tendon_compliance: self.ignore_tendon_compliance.unwrap_or(false),
-            },
-            "Millard2012AccelerationMuscle" => MuscleClass::Millard2012Acceleration {
-                active_force_length: fl(ActiveForceLengthParams {
-                    minimum_value: 0.0,
-                    ..Default::default()
-                }),
-                force_velocity: fv(),
-                fiber_damping: self.fiber_damping.unwrap_or(0.01),
-            },
-            "DeGrooteFregly2016Muscle" => MuscleClass::DeGrooteFregly2016 {
-                active_force_width_scale: self.active_force_width_scale.unwrap_or(1.0),
-                fiber_damping: self.fiber_damping.unwrap_or(0.0),
-                passive_fiber_strain_at_one_norm_force: self
-                    .passive_fiber_strain_at_one_norm_force
-                    .unwrap_or(0.6),
-                tendon_strain_at_one_norm_force: self
-                    .tendon_strain_at_one_norm_force
-                    .unwrap_or(0.049),
-            },
-            other => {
-                return Err(format!(
-                    "physiology class '{other}' is not one myoforce knows; use {CLASSES}"
-                ))
-            }
-        };
-        Ok(PhysiologySpec {
-            properties: MuscleProperties {
-                max_isometric_force,
-                optimal_fiber_length: self.optimal_fiber_length.unwrap_or(0.1),
-                tendon_slack_length: self.tendon_slack_length.unwrap_or(0.2),
-                pennation_angle_at_optimal: self.pennation_angle_at_optimal.unwrap_or(0.0),
-                max_contraction_velocity: self.max_contraction_velocity.unwrap_or(10.0),
-            },
-            class,
+            Part::ForceVelocityCurve => t.force_velocity.as_ref().and_then(|c| match name {
+                "concentric_slope_at_vmax" => c.concentric_slope_at_vmax,
+                "concentric_slope_near_vmax" => c.concentric_slope_near_vmax,
+                "isometric_slope" => c.isometric_slope,
+                "eccentric_slope_at_vmax" => c.eccentric_slope_at_vmax,
+                "eccentric_slope_near_vmax" => c.eccentric_slope_near_vmax,
+                "max_eccentric_velocity_force_multiplier" => {
+                    c.max_eccentric_velocity_force_multiplier
+                }
+                "concentric_curviness" => c.concentric_curviness,
+                "eccentric_curviness" => c.eccentric_curviness,
+                _ => None,
+            }),
         })
+    }
+
+    fn flag(&mut self, name: &'static str, default: bool) -> Result<bool, Self::Error> {
+        Ok(match name {
+            "ignore_tendon_compliance" => self.table.ignore_tendon_compliance,
+            _ => None,
+        }
+        .unwrap_or(default))
     }
 }
 

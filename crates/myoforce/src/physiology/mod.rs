@@ -18,6 +18,7 @@
 pub mod bezier;
 pub mod degroote;
 pub mod millard;
+pub mod opensim_properties;
 pub mod pennation;
 pub mod thelen;
 
