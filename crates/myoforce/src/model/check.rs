@@ -401,28 +401,11 @@ impl ModelBuilder {
                 reserve: r.name.clone(),
                 problem,
             };
-            if out.iter().any(|o| o.name == r.name) || self.muscles.iter().any(|m| m.name == r.name)
-            {
-                return Err(ModelError::Duplicate {
-                    what: "actuator",
-                    name: r.name.clone(),
-                });
-            }
+            self.check_actuator_name(&r.name, out.as_slice())?;
             let coordinate = *coord_names
                 .get(&r.coordinate)
                 .ok_or_else(|| bad(format!("coordinate '{}' is not in the model", r.coordinate)))?;
-            if !(r.optimal_force.is_finite() && r.optimal_force > 0.0) {
-                return Err(bad(format!(
-                    "optimal_force {} must be positive",
-                    r.optimal_force
-                )));
-            }
-            if r.min_control.is_nan() || r.max_control.is_nan() || r.min_control > r.max_control {
-                return Err(bad(format!(
-                    "control limits [{}, {}] are not an interval",
-                    r.min_control, r.max_control
-                )));
-            }
+            check_actuator_strength(r.optimal_force, r.min_control, r.max_control).map_err(bad)?;
             out.push(Reserve {
                 name: r.name.clone(),
                 kind: ReserveKind::Coordinate(coordinate),
@@ -432,6 +415,17 @@ impl ModelBuilder {
             });
         }
         Ok(out)
+    }
+
+    /// An actuator's name must differ from the actuators before it and from every muscle.
+    fn check_actuator_name(&self, name: &str, before: &[Reserve]) -> Result<(), ModelError> {
+        if before.iter().any(|o| o.name == name) || self.muscles.iter().any(|m| m.name == name) {
+            return Err(ModelError::Duplicate {
+                what: "actuator",
+                name: name.to_string(),
+            });
+        }
+        Ok(())
     }
 
     /// Validates the point and torque actuators and appends them to `out`.
@@ -446,13 +440,7 @@ impl ModelBuilder {
                 reserve: r.name.clone(),
                 problem,
             };
-            if out.iter().any(|o| o.name == r.name) || self.muscles.iter().any(|m| m.name == r.name)
-            {
-                return Err(ModelError::Duplicate {
-                    what: "actuator",
-                    name: r.name.clone(),
-                });
-            }
+            self.check_actuator_name(&r.name, out.as_slice())?;
             let body = |name: &str| -> Result<Option<usize>, ModelError> {
                 if name == GROUND {
                     return Ok(None);
@@ -506,18 +494,7 @@ impl ModelBuilder {
                     axis_in_ground: *torque_is_global,
                 },
             };
-            if !(r.optimal_force.is_finite() && r.optimal_force > 0.0) {
-                return Err(bad(format!(
-                    "optimal_force {} must be positive",
-                    r.optimal_force
-                )));
-            }
-            if r.min_control.is_nan() || r.max_control.is_nan() || r.min_control > r.max_control {
-                return Err(bad(format!(
-                    "control limits [{}, {}] are not an interval",
-                    r.min_control, r.max_control
-                )));
-            }
+            check_actuator_strength(r.optimal_force, r.min_control, r.max_control).map_err(bad)?;
             out.push(Reserve {
                 name: r.name.clone(),
                 kind,
@@ -1120,4 +1097,21 @@ fn check_markers(
         });
     }
     Ok(out)
+}
+
+/// An actuator's optimal force (N or N m) must be positive and its control limits an interval.
+fn check_actuator_strength(
+    optimal_force: f64,
+    min_control: f64,
+    max_control: f64,
+) -> Result<(), String> {
+    if !(optimal_force.is_finite() && optimal_force > 0.0) {
+        return Err(format!("optimal_force {optimal_force} must be positive"));
+    }
+    if min_control.is_nan() || max_control.is_nan() || min_control > max_control {
+        return Err(format!(
+            "control limits [{min_control}, {max_control}] are not an interval"
+        ));
+    }
+    Ok(())
 }
