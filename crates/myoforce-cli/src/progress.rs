@@ -32,6 +32,8 @@ pub struct Progress {
     done: usize,
     /// where stderr is not a terminal: when the last line was printed, the tenths printed
     lines: Option<(Instant, usize)>,
+    /// on a terminal: the bar (also in [`BAR`])
+    bar: Option<ProgressBar>,
     started: Instant,
 }
 
@@ -41,6 +43,7 @@ impl Progress {
             total: 0,
             done: 0,
             lines: None,
+            bar: None,
             started: Instant::now(),
         }
     }
@@ -55,7 +58,8 @@ impl Progress {
         );
     }
 
-    fn clear_bar() {
+    fn clear_bar(&mut self) {
+        self.bar = None;
         if let Ok(mut b) = BAR.lock() {
             if let Some(bar) = b.take() {
                 bar.finish_and_clear();
@@ -66,7 +70,7 @@ impl Progress {
 
 impl FrameSink for Progress {
     fn begin(&mut self, trial: &TrialInfo) -> Result<(), TrialError> {
-        Self::clear_bar();
+        self.clear_bar();
         (self.total, self.done) = (trial.times.len(), 0);
         self.started = Instant::now();
         self.lines = None;
@@ -82,8 +86,9 @@ impl FrameSink for Progress {
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
             if let Ok(mut b) = BAR.lock() {
-                *b = Some(bar);
+                *b = Some(bar.clone());
             }
+            self.bar = Some(bar);
         } else {
             self.lines = Some((Instant::now(), 0));
         }
@@ -101,18 +106,15 @@ impl FrameSink for Progress {
                 self.line();
                 self.lines = Some((Instant::now(), now_tenths));
             }
-        } else if self.done % 256 == 0 || self.done == self.total {
-            if let Ok(b) = BAR.lock() {
-                if let Some(bar) = b.as_ref() {
-                    bar.set_position(self.done as u64);
-                }
-            }
+        } else if let Some(bar) = &self.bar {
+            // indicatif redraws at most 20 times a second
+            bar.set_position(self.done as u64);
         }
         Ok(())
     }
 
     fn finish(&mut self, _trial: &TrialInfo) -> Result<(), TrialError> {
-        Self::clear_bar();
+        self.clear_bar();
         Ok(())
     }
 }
@@ -120,6 +122,6 @@ impl FrameSink for Progress {
 impl Drop for Progress {
     fn drop(&mut self) {
         // a run that failed midway leaves no bar behind
-        Self::clear_bar();
+        self.clear_bar();
     }
 }
