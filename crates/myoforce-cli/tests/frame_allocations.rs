@@ -1,8 +1,9 @@
 //! The frame loop of `recruitment::run` allocates nothing per frame on the dual Newton
 //! path: a counting global allocator (per thread) compares a trial of N frames with one of
-//! 2N frames. Before its loop `run` sizes its results and one solution per frame (four
-//! vectors each); every other allocation would show as a difference beyond 4 N. Every frame
-//! must have taken the dual Newton path (the interior-point fallback allocates).
+//! 2N frames. Before its loop `run` sizes its results (the same number of vectors for any
+//! number of frames; the previous frame's solution, the warm start, is one buffer reused);
+//! any allocation in the loop would show as a difference. Every frame must have taken the
+//! dual Newton path (the interior-point fallback allocates).
 //!
 //! Cases: the built-in lower limb (47 muscles, 5 DOF) with the smooth criteria of Tab 3.3
 //! (p = 2, p = 3, soft saturation p = 2 and 3), and the OpenSim gait2392 trial (92 muscles,
@@ -68,14 +69,14 @@ fn first(d: &Drivers, n: usize) -> Drivers {
 }
 
 /// Allocations of `recruitment::run` on the first N and 2N frames, each in a fresh
-/// workspace: the difference beyond the 4 N vectors of the N further per-frame solutions.
+/// workspace: the difference.
 fn extra_allocations(
     model: &Model,
     d: &Drivers,
     l: &LoadTable,
     criterion: Criterion,
     n: usize,
-) -> u64 {
+) -> i64 {
     let settings = RecruitSettings {
         criterion,
         ..Default::default()
@@ -99,16 +100,15 @@ fn extra_allocations(
         }
         counts.push(after - before);
     }
-    let extra = counts[1] - counts[0];
+    let extra = counts[1] as i64 - counts[0] as i64;
     println!(
-        "{}: {} allocations for {n} frames, {} for {}: {} beyond the 4 per frame",
+        "{}: {} allocations for {n} frames, {} for {}: {extra} more",
         criterion.label(),
         counts[0],
         counts[1],
         2 * n,
-        extra as i64 - 4 * n as i64
     );
-    extra - 4 * n as u64
+    extra
 }
 
 #[test]
