@@ -3,8 +3,8 @@
 //! .osim reader and the TOML model reader share.
 
 use super::millard::{ActiveForceLengthParams, ForceVelocityParams};
+use super::spec::{MuscleClass, MuscleProperties, PhysiologySpec};
 use super::thelen::Thelen2003Curves;
-use super::{MuscleClass, MuscleProperties, PhysiologySpec};
 
 /// Where a property sits in OpenSim's muscle element.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
