@@ -147,7 +147,7 @@ def jw_geometry(model_toml):
 
 def jw_kinematics(q, geo):
     """gait2392's pelvis, hip and knee (lab frame of the IK, x forward, y up, z right): the
-    pelvis pose, the hip-centre midpoint and the right ankle centre, (n,3) each."""
+    hip-centre midpoint, the right ankle centre and the right hip centre, (n,3) each."""
     rot = gd.rot
     Rp = gd.mm(gd.mm(rot([0, 0, 1], q["pelvis_tilt"] * DEG), rot([1, 0, 0], q["pelvis_list"] * DEG)),
                rot([0, 1, 0], q["pelvis_rotation"] * DEG))
@@ -161,7 +161,7 @@ def jw_kinematics(q, geo):
     knee = hip + gd.mv(Rf, np.stack([geo["knee"][0](qk), geo["knee"][1](qk), 0 * qk], axis=1))
     Rt = gd.mm(Rf, rot([0, 0, 1], qk))
     ankle = knee + gd.mv(Rt, geo["ankle"])
-    return mid, ankle
+    return mid, ankle, hip
 
 
 def heel_strikes(grf):
@@ -191,6 +191,98 @@ def right_foot_load(grf, times):
     return F, P, T
 
 
+def gait2392_cycle(geo, ik, hs1, hs2, load_at):
+    """One right-leg cycle of a gait2392 walk from its heel strike hs1 to the next hs2 (s),
+    mirrored into the limb's lab: the limb angles (deg), JW's hip-centre midpoint, right hip
+    and right ankle centres, and the right foot's load (`load_at(times)` gives force, centre
+    of pressure and free torque in the IK's lab)."""
+    t_all = ik["time"]
+    fs = 1.0 / np.median(np.diff(t_all))
+    q = {k: butter_lowpass_filtfilt(v, CUTOFF_HZ, fs) for k, v in ik.items() if k != "time"}
+    sel = (t_all >= hs1 - 1e-9) & (t_all <= hs2 + 1e-9)
+    times = t_all[sel]
+    q = {k: v[sel] for k, v in q.items()}
+    mid, ankle, hip = jw_kinematics(q, geo)
+    F, P, T = load_at(times)
+    zero = 0 * times
+    angles = {
+        "pelvis_tilt": -q["pelvis_tilt"], "pelvis_list": -q["pelvis_list"],
+        "pelvis_rotation": -q["pelvis_rotation"],
+        "hip_flexion": q["hip_flexion_r"], "hip_adduction": q["hip_adduction_r"],
+        "hip_rotation": q["hip_rotation_r"],
+        "knee_flexion": -q["knee_angle_r"], "knee_adduction": zero, "knee_rotation": zero,
+        "ankle_flexion": q["ankle_angle_r"], "ankle_adduction": zero, "ankle_rotation": zero,
+    }
+    return dict(times=times, fs=fs, angles=angles, mid=mid @ MIRROR.T, ankle=ankle @ MIRROR.T,
+                hip=hip @ MIRROR.T, F=F @ MIRROR.T, P=P @ MIRROR.T,
+                T=-(T @ MIRROR.T),          # an axial vector under a reflection
+                stance=F[:, 1] > 0.0,
+                leg=abs(geo["knee"][1](0.0)) + np.linalg.norm(geo["ankle"]))
+
+
+def keep_hip_to_ankle(angles, pel, geo, target):
+    """Hip and knee flexion re-solved per frame (Gauss-Newton, least squares) so that the
+    limb's hip-to-ankle vector is `target`, ankle flexion so that the foot's long axis keeps
+    its pitch; the other angles as they are (deg)."""
+    def fk(a):
+        qr = {c: a[c] * DEG for c in a}
+        qr.update(pelvis_tx=pel[:, 0], pelvis_ty=pel[:, 1], pelvis_tz=pel[:, 2])
+        return gd.forward_kinematics(qr, geo)
+
+    def leg(a):
+        r = fk(a)
+        return r["foot"][1] - r["thigh"][1]
+
+    a = {c: v.copy() for c, v in angles.items()}
+    pitch = fk(a)["foot"][0][:, 2, 1]
+    h = 0.01
+    for _ in range(8):
+        e = leg(a) - target
+        jac = np.stack([(leg({**a, c: a[c] + h}) - target - e) / h
+                        for c in ("hip_flexion", "knee_flexion")], axis=2)
+        dx = np.stack([np.linalg.lstsq(jac[i], -e[i], rcond=None)[0] for i in range(len(e))])
+        a["hip_flexion"] = a["hip_flexion"] + dx[:, 0]
+        a["knee_flexion"] = a["knee_flexion"] + dx[:, 1]
+    for _ in range(6):
+        e = fk(a)["foot"][0][:, 2, 1] - pitch
+        d = (fk({**a, "ankle_flexion": a["ankle_flexion"] + h})["foot"][0][:, 2, 1] - pitch - e) / h
+        a["ankle_flexion"] = a["ankle_flexion"] - e / d
+    return a, np.abs(leg(a) - target).max()
+
+
+def limb_trial(cyc, name, body_weight_n, hip_to_ankle=False):
+    """The cycle on subject `name`'s limb: its motion and load columns (gd's storage layouts),
+    the limb's ankle centre, the leg-length ratio k and the force factor f. `hip_to_ankle`:
+    keep the walker's hip-to-ankle vector (x k) in place of its hip and knee angles."""
+    S = gd.SUBJECTS[name]
+    k = (S["L_thigh"] + S["L_shank"]) / cyc["leg"]
+    f = S["mass"] * gd.G / body_weight_n
+    origin = cyc["mid"][0] * np.array([1.0, 1.0, 0.0])
+    pel = k * (cyc["mid"] - origin)
+    geo = gd.subject_geometry(name)
+    angles = cyc["angles"]
+    if hip_to_ankle:
+        angles, _ = keep_hip_to_ankle(angles, pel, geo, k * (cyc["ankle"] - cyc["hip"]))
+    qr = {c: angles[c] * DEG for c in angles}
+    qr.update(pelvis_tx=pel[:, 0], pelvis_ty=pel[:, 1], pelvis_tz=pel[:, 2])
+    ankle_limb = gd.forward_kinematics(qr, geo)["foot"][1]
+    cop = ankle_limb + k * (cyc["P"] - cyc["ankle"])
+    cop[~cyc["stance"]] = 0.0
+    t0 = cyc["times"] - cyc["times"][0]
+    cols = gd.storage_columns_motion()
+    trans = {"pelvis_tx": pel[:, 0], "pelvis_ty": pel[:, 1], "pelvis_tz": pel[:, 2]}
+    motion = np.column_stack([t0] + [angles[c] if c in angles else trans[c] for c in cols[1:]])
+    load = np.column_stack([t0, f * cyc["F"], cop, f * k * cyc["T"]])
+    return cols, motion, load, ankle_limb, k, f
+
+
+def write_trial(out, name, cols, motion, load, grf_file=None):
+    gd.write_storage(os.path.join(out, f"demo_gait_{name}.mot"), f"demo_gait_{name}", cols,
+                     motion, True)
+    gd.write_storage(os.path.join(out, grf_file or f"demo_grf_{name}.mot"), f"demo_grf_{name}",
+                     gd.GRF_COLUMNS, load, False)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--myoforce", default=os.path.join(REPO, "target", "release", "myoforce"))
@@ -199,74 +291,31 @@ def main():
     args = ap.parse_args()
     model, ik, grf = prepare(args.myoforce, args.work)
     geo = jw_geometry(model)
-
-    # the cycle and the filtered coordinates
     hs1, hs2 = heel_strikes(grf)
-    t_all = ik["time"]
-    fs = 1.0 / np.median(np.diff(t_all))
-    q = {k: butter_lowpass_filtfilt(v, CUTOFF_HZ, fs) for k, v in ik.items() if k != "time"}
-    sel = (t_all >= hs1 - 1e-9) & (t_all <= hs2 + 1e-9)
-    times = t_all[sel]
-    q = {k: v[sel] for k, v in q.items()}
-    mid, ankle = jw_kinematics(q, geo)
-    F, P, T = right_foot_load(grf, times)
-    stance = F[:, 1] > 0.0
+    cyc = gait2392_cycle(geo, ik, hs1, hs2, lambda times: right_foot_load(grf, times))
+    times, stance = cyc["times"], cyc["stance"]
     toe_off = (np.nonzero(stance)[0][-1] + 1) / len(times)
-    L_jw = abs(geo["knee"][1](0.0)) + np.linalg.norm(geo["ankle"])
     print(f"og3 right-leg cycle: heel strikes {hs1:.4f} s (plate 2) and {hs2:.4f} s (plate 3), "
-          f"{len(times)} frames of {1 / fs:.5f} s, stance {stance.sum()} frames "
-          f"(toe-off at {100 * toe_off:.1f} %); JW leg length {L_jw:.4f} m")
-
-    # the mirrored limb angles (deg)
-    angles = {
-        "pelvis_tilt": -q["pelvis_tilt"], "pelvis_list": -q["pelvis_list"],
-        "pelvis_rotation": -q["pelvis_rotation"],
-        "hip_flexion": q["hip_flexion_r"], "hip_adduction": q["hip_adduction_r"],
-        "hip_rotation": q["hip_rotation_r"],
-        "knee_flexion": -q["knee_angle_r"], "knee_adduction": 0 * times, "knee_rotation": 0 * times,
-        "ankle_flexion": q["ankle_angle_r"], "ankle_adduction": 0 * times,
-        "ankle_rotation": 0 * times,
-    }
-    mid_b = mid @ MIRROR.T
-    ankle_b_jw = ankle @ MIRROR.T
-    origin = mid_b[0] * np.array([1.0, 1.0, 0.0])
+          f"{len(times)} frames of {1 / cyc['fs']:.5f} s, stance {stance.sum()} frames "
+          f"(toe-off at {100 * toe_off:.1f} %); JW leg length {cyc['leg']:.4f} m")
     # check of the mapping: the limb with JW's own segment lengths puts its ankle where
     # gait2392 puts JW's, mirrored (the rest is gait2392's knee translation, about 1 cm)
+    angles, mid_b = cyc["angles"], cyc["mid"]
     qc = {c: angles[c] * DEG for c in angles}
     qc.update(pelvis_tx=mid_b[:, 0], pelvis_ty=mid_b[:, 1], pelvis_tz=mid_b[:, 2])
     jw_limb = dict(w=2 * abs(geo["hip"][2]), L_thigh=abs(geo["knee"][1](0.0)),
                    L_shank=np.linalg.norm(geo["ankle"]))
-    off = np.abs(gd.forward_kinematics(qc, jw_limb)["foot"][1] - ankle_b_jw).max(axis=0)
+    off = np.abs(gd.forward_kinematics(qc, jw_limb)["foot"][1] - cyc["ankle"]).max(axis=0)
     print("mapping check: the limb with JW's lengths, ankle centre off gait2392's by at most "
           f"{1000 * off[0]:.1f}, {1000 * off[1]:.1f}, {1000 * off[2]:.1f} mm (lab x, y, z)")
-    F_b = F @ MIRROR.T
-    P_b = P @ MIRROR.T
-    T_b = -(T @ MIRROR.T)          # an axial vector under a reflection
-    t0 = times - times[0]
     for name in gd.ORDER:
-        S = gd.SUBJECTS[name]
-        k = (S["L_thigh"] + S["L_shank"]) / L_jw
-        f = S["mass"] * gd.G / JW_BW_N
-        pel = k * (mid_b - origin)
-        qr = {c: angles[c] * DEG for c in angles}
-        qr.update(pelvis_tx=pel[:, 0], pelvis_ty=pel[:, 1], pelvis_tz=pel[:, 2])
-        fk = gd.forward_kinematics(qr, gd.subject_geometry(name))
-        ankle_limb = fk["foot"][1]
-        cop = ankle_limb + k * (P_b - ankle_b_jw)
-        cop[~stance] = 0.0
-        cols = gd.storage_columns_motion()
-        motion = np.column_stack([t0] + [angles[c] if c in angles else
-                                         {"pelvis_tx": pel[:, 0], "pelvis_ty": pel[:, 1],
-                                          "pelvis_tz": pel[:, 2]}[c] for c in cols[1:]])
-        gd.write_storage(os.path.join(args.out, f"demo_gait_{name}.mot"), f"demo_gait_{name}",
-                         cols, motion, True)
-        load = np.column_stack([t0, f * F_b, cop, f * k * T_b])
-        gd.write_storage(os.path.join(args.out, f"demo_grf_{name}.mot"), f"demo_grf_{name}",
-                         gd.GRF_COLUMNS, load, False)
-        bw = S["mass"] * gd.G
+        cols, motion, load, ankle_limb, k, f = limb_trial(cyc, name, JW_BW_N)
+        write_trial(args.out, name, cols, motion, load)
+        bw = gd.SUBJECTS[name]["mass"] * gd.G
         print(f"{name}: leg-length ratio {k:.4f}, force factor {f:.4f}; peak vertical GRF "
-              f"{(f * F_b[:, 2]).max() / bw:.3f} BW; lowest limb ankle in stance "
-              f"{ankle_limb[stance, 2].min():.4f} m (JW's x k: {k * ankle_b_jw[stance, 2].min():.4f} m)")
+              f"{(f * cyc['F'][:, 2]).max() / bw:.3f} BW; lowest limb ankle in stance "
+              f"{ankle_limb[stance, 2].min():.4f} m "
+              f"(JW's x k: {k * cyc['ankle'][stance, 2].min():.4f} m)")
 
 
 if __name__ == "__main__":
