@@ -488,16 +488,56 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{file_name}.tmp{}", std::process::id()));
+    let prefix = format!(".{file_name}.tmp");
+    remove_stale_temporaries(dir, &prefix);
+    let tmp = dir.join(format!("{prefix}{}", std::process::id()));
     std::fs::write(&tmp, contents)?;
     std::fs::rename(&tmp, path).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
     })
 }
 
+/// Removes `<prefix><pid>` files in `dir` that processes no longer running left (killed while
+/// writing); where `/proc` does not tell which processes run, nothing is removed.
+fn remove_stale_temporaries(dir: &Path, prefix: &str) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let pid = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(prefix))
+            .and_then(|p| p.parse::<u32>().ok());
+        if pid.is_some_and(|p| p != std::process::id() && !crate::results_folder::alive(p)) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn write_atomic_removes_what_dead_writers_left() {
+        let dir = std::env::temp_dir().join(format!("myoforce-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        // a pid above any the kernel gives (pid_max is at most 2^22)
+        let dead = dir.join(".runs.csv.tmp4294967295");
+        let other = dir.join(".other.csv.tmp4294967295");
+        std::fs::write(&dead, b"partial").unwrap();
+        std::fs::write(&other, b"partial").unwrap();
+        write_atomic(&dir.join("runs.csv"), b"whole").unwrap();
+        assert_eq!(std::fs::read(dir.join("runs.csv")).unwrap(), b"whole");
+        assert_eq!(dead.exists(), !Path::new("/proc/self").exists());
+        assert!(
+            other.exists(),
+            "another file's temporary is not this writer's"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn round_trip() {
