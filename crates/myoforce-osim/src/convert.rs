@@ -810,11 +810,14 @@ fn add_actuators(
     }
 }
 
+/// A body's name and a transform on it, as the converted model has them (`on_body`'s type).
+type OnBody<'a> = &'a dyn Fn(&str, &Transform) -> (String, Transform);
+
 /// The muscles: paths through their points, with their wraps.
 fn add_muscles(
     model: &OsimModel,
     options: &ConversionOptions,
-    on_body: &dyn Fn(&str, &Transform) -> (String, Transform),
+    on_body: OnBody,
     converted_wraps: &[String],
     b: &mut ModelBuilder,
     report: &mut ConversionReport,
@@ -826,73 +829,7 @@ fn add_muscles(
             report.skip(component, "muscles not requested");
             continue;
         }
-        let mut points: Vec<PathPointSpec> = Vec::new();
-        // the .osim index of every converted point (for the wraps' ranges)
-        let mut original: Vec<usize> = Vec::new();
-        for (k, p) in m.path.iter().enumerate() {
-            original.resize(points.len(), k.saturating_sub(1));
-            match p {
-                PathPoint::Fixed { body, location, .. } => {
-                    let (nb, x) = on_body(body, &at(*location));
-                    points.push(PathPointSpec::fixed(&nb, x.translation));
-                }
-                PathPoint::Conditional {
-                    name,
-                    body,
-                    location,
-                    coordinate,
-                    range,
-                } => {
-                    if !coordinate_names.contains(&coordinate.as_str()) {
-                        report.skip(
-                            format!("ConditionalPathPoint '{name}' of muscle '{}'", m.name),
-                            format!(
-                                "its coordinate '{coordinate}' is not in the model: left out of the path"
-                            ),
-                        );
-                        continue;
-                    }
-                    let (nb, x) = on_body(body, &at(*location));
-                    let mut pt = PathPointSpec::fixed(&nb, x.translation);
-                    pt.condition = Some(ConditionSpec {
-                        coordinate: coordinate.clone(),
-                        min: range[0],
-                        max: range[1],
-                    });
-                    points.push(pt);
-                }
-                PathPoint::Moving {
-                    name,
-                    body,
-                    frame,
-                    location,
-                    components,
-                } => match moving_point(
-                    body,
-                    frame,
-                    location,
-                    components,
-                    &coordinate_names,
-                    on_body,
-                ) {
-                    Ok(pt) => points.push(pt),
-                    Err(why) => report.skip(
-                        format!("MovingPathPoint '{name}' of muscle '{}'", m.name),
-                        format!("{why}: left out of the path"),
-                    ),
-                },
-            }
-        }
-        original.resize(points.len(), m.path.len().saturating_sub(1));
-        let mut k = 1;
-        while k < points.len() {
-            if points[k] == points[k - 1] {
-                points.remove(k);
-                original.remove(k);
-            } else {
-                k += 1;
-            }
-        }
+        let (points, original) = muscle_path(m, &coordinate_names, on_body, report);
         if points.len() < 2 {
             report.skip(
                 component,
@@ -936,39 +873,124 @@ fn add_muscles(
         });
     }
     if options.muscles && !model.muscles.is_empty() {
-        report.notes.push(format!(
-            "{} muscle(s) read as paths through their points (conditional points while their coordinate is in range, moving points where their coordinates put them; wrapping over cylinders and spheres as OpenSim's PathWrapSets give it) with f_max = max_isometric_force",
-            model.muscles.len()
-        ));
-        let with: Vec<&str> = model
-            .muscles
-            .iter()
-            .filter(|m| m.physiology.is_some())
-            .map(|m| m.type_name.as_str())
-            .collect();
-        let mut classes: Vec<&str> = with.clone();
-        classes.sort();
-        classes.dedup();
-        report.notes.push(format!(
-            "{} muscle(s) with physiology ({}): with --physiology on their f_max at each frame is their strength, OpenSim's calcInextensibleTendonActiveFiberForce at activation 1 (rigid tendon, active force-length and force-velocity, no passive force)",
-            with.len(),
-            if classes.is_empty() { "none".to_string() } else { classes.join(", ") }
-        ));
-        let without: Vec<String> = model
-            .muscles
-            .iter()
-            .filter(|m| m.physiology.is_none())
-            .map(|m| format!("{} '{}'", m.type_name, m.name))
-            .collect();
-        if !without.is_empty() {
-            report.notes.push(format!(
-                "{} muscle(s) of a class without physiology in myoforce keep f_max = max_isometric_force: {}",
-                without.len(),
-                without.join(", ")
-            ));
-        }
+        note_muscles(model, report);
     }
     Ok(())
+}
+
+/// A muscle's path points as converted (a point that cannot be converted is left out and
+/// reported; a point equal to the one before it is dropped) with the .osim index of every
+/// converted point (for the wraps' ranges).
+fn muscle_path(
+    m: &tree::Muscle,
+    coordinate_names: &[&str],
+    on_body: OnBody,
+    report: &mut ConversionReport,
+) -> (Vec<PathPointSpec>, Vec<usize>) {
+    let mut points: Vec<PathPointSpec> = Vec::new();
+    let mut original: Vec<usize> = Vec::new();
+    for (k, p) in m.path.iter().enumerate() {
+        original.resize(points.len(), k.saturating_sub(1));
+        match path_point(p, coordinate_names, on_body) {
+            Ok(pt) => points.push(pt),
+            Err((component, why)) => report.skip(
+                format!("{component} of muscle '{}'", m.name),
+                format!("{why}: left out of the path"),
+            ),
+        }
+    }
+    original.resize(points.len(), m.path.len().saturating_sub(1));
+    let mut k = 1;
+    while k < points.len() {
+        if points[k] == points[k - 1] {
+            points.remove(k);
+            original.remove(k);
+        } else {
+            k += 1;
+        }
+    }
+    (points, original)
+}
+
+/// One .osim path point on the converted model's bodies, or the point's component ("MovingPathPoint
+/// 'NAME'") and why it cannot be converted.
+fn path_point(
+    p: &PathPoint,
+    coordinate_names: &[&str],
+    on_body: OnBody,
+) -> Result<PathPointSpec, (String, String)> {
+    match p {
+        PathPoint::Fixed { body, location, .. } => {
+            let (nb, x) = on_body(body, &at(*location));
+            Ok(PathPointSpec::fixed(&nb, x.translation))
+        }
+        PathPoint::Conditional {
+            name,
+            body,
+            location,
+            coordinate,
+            range,
+        } => {
+            if !coordinate_names.contains(&coordinate.as_str()) {
+                return Err((
+                    format!("ConditionalPathPoint '{name}'"),
+                    format!("its coordinate '{coordinate}' is not in the model"),
+                ));
+            }
+            let (nb, x) = on_body(body, &at(*location));
+            let mut pt = PathPointSpec::fixed(&nb, x.translation);
+            pt.condition = Some(ConditionSpec {
+                coordinate: coordinate.clone(),
+                min: range[0],
+                max: range[1],
+            });
+            Ok(pt)
+        }
+        PathPoint::Moving {
+            name,
+            body,
+            frame,
+            location,
+            components,
+        } => moving_point(body, frame, location, components, coordinate_names, on_body)
+            .map_err(|why| (format!("MovingPathPoint '{name}'"), why)),
+    }
+}
+
+/// The report's notes on the muscles: how their paths are read, which have physiology, which
+/// keep f_max = max_isometric_force.
+fn note_muscles(model: &OsimModel, report: &mut ConversionReport) {
+    report.notes.push(format!(
+        "{} muscle(s) read as paths through their points (conditional points while their coordinate is in range, moving points where their coordinates put them; wrapping over cylinders and spheres as OpenSim's PathWrapSets give it) with f_max = max_isometric_force",
+        model.muscles.len()
+    ));
+    let with: Vec<&str> = model
+        .muscles
+        .iter()
+        .filter(|m| m.physiology.is_some())
+        .map(|m| m.type_name.as_str())
+        .collect();
+    let mut classes: Vec<&str> = with.clone();
+    classes.sort();
+    classes.dedup();
+    report.notes.push(format!(
+        "{} muscle(s) with physiology ({}): with --physiology on their f_max at each frame is their strength, OpenSim's calcInextensibleTendonActiveFiberForce at activation 1 (rigid tendon, active force-length and force-velocity, no passive force)",
+        with.len(),
+        if classes.is_empty() { "none".to_string() } else { classes.join(", ") }
+    ));
+    let without: Vec<String> = model
+        .muscles
+        .iter()
+        .filter(|m| m.physiology.is_none())
+        .map(|m| format!("{} '{}'", m.type_name, m.name))
+        .collect();
+    if !without.is_empty() {
+        report.notes.push(format!(
+            "{} muscle(s) of a class without physiology in myoforce keep f_max = max_isometric_force: {}",
+            without.len(),
+            without.join(", ")
+        ));
+    }
 }
 
 /// Everything else, grouped by set and type, into the report.

@@ -162,6 +162,16 @@ fn columns<'s>(data: &'s Storage, identifier: &str) -> Vec<(&'s str, &'s [f64])>
         .collect()
 }
 
+/// An error in an `<ExternalForce>` of `file`, at its line.
+fn force_error(file: &ExternalLoadsFile, f: &ExternalForce, problem: String) -> OsimError {
+    OsimError::Element {
+        path: file.source.clone(),
+        line: f.line,
+        element: format!("<ExternalForce name=\"{}\">", f.name),
+        problem,
+    }
+}
+
 /// The loads of a file over a data table, for a model with bodies `bodies`.
 pub fn external_load_specs(
     file: &ExternalLoadsFile,
@@ -169,16 +179,29 @@ pub fn external_load_specs(
     data_name: &str,
     bodies: &[String],
 ) -> Result<(Vec<ExternalLoadSpec>, LoadsReport), OsimError> {
+    let mut report = unread_parts_report(file, data);
+    let mut out = Vec::new();
+    for f in &file.forces {
+        if f.disabled {
+            report.unconverted.push(Unconverted {
+                component: format!("ExternalForce '{}'", f.name),
+                reason: "disabled in the file".into(),
+            });
+            continue;
+        }
+        out.push(force_spec(file, f, data, data_name, bodies, &mut report)?);
+    }
+    note_shared_identifiers(file, &mut report);
+    Ok((out, report))
+}
+
+/// The report of a loads file before its forces: the data's warnings, and the parts of the
+/// file not read (the load kinematics file, elements other than ExternalForce).
+fn unread_parts_report(file: &ExternalLoadsFile, data: &Storage) -> LoadsReport {
     let mut report = LoadsReport {
         source: file.source.display().to_string(),
         notes: data.warnings.clone(),
         ..Default::default()
-    };
-    let err = |f: &ExternalForce, problem: String| OsimError::Element {
-        path: file.source.clone(),
-        line: f.line,
-        element: format!("<ExternalForce name=\"{}\">", f.name),
-        problem,
     };
     if let Some(k) = &file.kinematics_file {
         report.unconverted.push(Unconverted {
@@ -192,122 +215,127 @@ pub fn external_load_specs(
             reason: "only ExternalForce entries are read".into(),
         });
     }
+    report
+}
+
+/// One enabled `<ExternalForce>` over the data: its bodies checked against the model's, its
+/// force, point and torque columns read (three each), notes on what OpenSim assumes.
+fn force_spec(
+    file: &ExternalLoadsFile,
+    f: &ExternalForce,
+    data: &Storage,
+    data_name: &str,
+    bodies: &[String],
+    report: &mut LoadsReport,
+) -> Result<ExternalLoadSpec, OsimError> {
     let known = |b: &str| b == "ground" || bodies.iter().any(|x| x == b);
-    let mut out = Vec::new();
-    for f in &file.forces {
-        if f.disabled {
-            report.unconverted.push(Unconverted {
-                component: format!("ExternalForce '{}'", f.name),
-                reason: "disabled in the file".into(),
-            });
-            continue;
-        }
-        if !bodies.iter().any(|x| x == &f.applied_to_body) {
-            return Err(err(
-                f,
-                format!(
-                    "applied_to_body '{}' is not a body of the model (bodies: {})",
-                    f.applied_to_body,
-                    bodies.join(", ")
-                ),
+    if !bodies.iter().any(|x| x == &f.applied_to_body) {
+        return Err(force_error(
+            file,
+            f,
+            format!(
+                "applied_to_body '{}' is not a body of the model (bodies: {})",
+                f.applied_to_body,
+                bodies.join(", ")
+            ),
+        ));
+    }
+    // OpenSim warns and takes ground for a frame it cannot find; a force read in the
+    // wrong frame changes every result, so an unknown one is an error here
+    if !known(&f.force_expressed_in_body) {
+        return Err(force_error(
+            file,
+            f,
+            format!(
+                "force_expressed_in_body '{}' is not a body of the model (bodies: ground, {}); name the frame the force data are in",
+                f.force_expressed_in_body,
+                bodies.join(", ")
+            ),
+        ));
+    }
+    let force_in = f.force_expressed_in_body.clone();
+    let n = data.times.len();
+    let triple = |what: &str, id: &str| -> Result<Vec<[f64; 3]>, OsimError> {
+        let cols = three_columns(file, f, data, data_name, what, id)?;
+        Ok((0..n)
+            .map(|i| [cols[0].1[i], cols[1].1[i], cols[2].1[i]])
+            .collect())
+    };
+    let (force, point, point_in) = if f.force_identifier.is_empty() {
+        (
+            vec![[0.0; 3]; n],
+            vec![[0.0; 3]; n],
+            f.applied_to_body.clone(),
+        )
+    } else {
+        let force = triple("force", &f.force_identifier)?;
+        if f.point_identifier.is_empty() {
+            report.notes.push(format!(
+                "ExternalForce '{}' has no point identifier: it acts at the origin of '{}' (as in OpenSim)",
+                f.name, f.applied_to_body
             ));
-        }
-        let frame = |role: &str, b: &str, report: &mut LoadsReport| -> String {
-            if known(b) {
-                b.to_string()
+            (force, vec![[0.0; 3]; n], f.applied_to_body.clone())
+        } else {
+            let point = triple("point", &f.point_identifier)?;
+            let point_in = if known(&f.point_expressed_in_body) {
+                f.point_expressed_in_body.clone()
             } else {
                 report.notes.push(format!(
-                    "ExternalForce '{}': {role} '{b}' is not a body of the model; ground is assumed (as OpenSim does)",
-                    f.name
+                    "ExternalForce '{}': point_expressed_in_body '{}' is not a body of the model; ground is assumed (as OpenSim does)",
+                    f.name, f.point_expressed_in_body
                 ));
                 "ground".into()
-            }
-        };
-        // OpenSim warns and takes ground for a frame it cannot find; a force read in the
-        // wrong frame changes every result, so an unknown one is an error here
-        if !known(&f.force_expressed_in_body) {
-            return Err(err(
-                f,
-                format!(
-                    "force_expressed_in_body '{}' is not a body of the model (bodies: ground, {}); name the frame the force data are in",
-                    f.force_expressed_in_body,
-                    bodies.join(", ")
-                ),
-            ));
+            };
+            (force, point, point_in)
         }
-        let force_in = f.force_expressed_in_body.clone();
-        let n = data.times.len();
-        let triple = |cols: &[(&str, &[f64])]| -> Vec<[f64; 3]> {
-            (0..n)
-                .map(|i| [cols[0].1[i], cols[1].1[i], cols[2].1[i]])
-                .collect()
-        };
-        let exactly_three = |what: &str,
-                             id: &str,
-                             cols: &[(&str, &[f64])]|
-         -> Result<(), OsimError> {
-            if cols.len() != 3 {
-                return Err(err(
-                    f,
-                    format!(
-                        "{what} identifier '{id}' matches {} column(s) of {data_name} ({}); it must be the common prefix of exactly three columns",
-                        cols.len(),
-                        cols.iter().map(|c| c.0).collect::<Vec<_>>().join(", ")
-                    ),
-                ));
-            }
-            Ok(())
-        };
-        let (force, point, point_in) = if f.force_identifier.is_empty() {
-            (
-                vec![[0.0; 3]; n],
-                vec![[0.0; 3]; n],
-                f.applied_to_body.clone(),
-            )
-        } else {
-            let fc = columns(data, &f.force_identifier);
-            exactly_three("force", &f.force_identifier, &fc)?;
-            if f.point_identifier.is_empty() {
-                report.notes.push(format!(
-                    "ExternalForce '{}' has no point identifier: it acts at the origin of '{}' (as in OpenSim)",
-                    f.name, f.applied_to_body
-                ));
-                (triple(&fc), vec![[0.0; 3]; n], f.applied_to_body.clone())
-            } else {
-                let pc = columns(data, &f.point_identifier);
-                exactly_three("point", &f.point_identifier, &pc)?;
-                (
-                    triple(&fc),
-                    triple(&pc),
-                    frame(
-                        "point_expressed_in_body",
-                        &f.point_expressed_in_body,
-                        &mut report,
-                    ),
-                )
-            }
-        };
-        let torque = if f.torque_identifier.is_empty() {
-            Vec::new()
-        } else {
-            // OpenSim stops at an identifier no column begins with, torque as force
-            let tc = columns(data, &f.torque_identifier);
-            exactly_three("torque", &f.torque_identifier, &tc)?;
-            triple(&tc)
-        };
-        out.push(ExternalLoadSpec {
-            name: f.name.clone(),
-            applied_to: f.applied_to_body.clone(),
-            force_expressed_in: force_in.clone(),
-            point_expressed_in: point_in,
-            torque_expressed_in: force_in,
-            times: data.times.clone(),
-            force,
-            point,
-            torque,
-        });
+    };
+    let torque = if f.torque_identifier.is_empty() {
+        Vec::new()
+    } else {
+        // OpenSim stops at an identifier no column begins with, torque as force
+        triple("torque", &f.torque_identifier)?
+    };
+    Ok(ExternalLoadSpec {
+        name: f.name.clone(),
+        applied_to: f.applied_to_body.clone(),
+        force_expressed_in: force_in.clone(),
+        point_expressed_in: point_in,
+        torque_expressed_in: force_in,
+        times: data.times.clone(),
+        force,
+        point,
+        torque,
+    })
+}
+
+/// The three columns of `data` whose labels begin with `id` (the force's `what` identifier),
+/// or an error naming the columns it matches where they are not three.
+fn three_columns<'s>(
+    file: &ExternalLoadsFile,
+    f: &ExternalForce,
+    data: &'s Storage,
+    data_name: &str,
+    what: &str,
+    id: &str,
+) -> Result<Vec<(&'s str, &'s [f64])>, OsimError> {
+    let cols = columns(data, id);
+    if cols.len() != 3 {
+        return Err(force_error(
+            file,
+            f,
+            format!(
+                "{what} identifier '{id}' matches {} column(s) of {data_name} ({}); it must be the common prefix of exactly three columns",
+                cols.len(),
+                cols.iter().map(|c| c.0).collect::<Vec<_>>().join(", ")
+            ),
+        ));
     }
-    // Identifiers two forces share (e.g. the JointReaction tutorial's right_foot torque).
+    Ok(cols)
+}
+
+/// Notes the identifiers two forces share (e.g. the JointReaction tutorial's right_foot
+/// torque).
+fn note_shared_identifiers(file: &ExternalLoadsFile, report: &mut LoadsReport) {
     for (i, a) in file.forces.iter().enumerate() {
         for b in &file.forces[i + 1..] {
             for (what, x, y) in [
@@ -324,7 +352,6 @@ pub fn external_load_specs(
             }
         }
     }
-    Ok((out, report))
 }
 
 /// Reads an ExternalLoads file and its data (`datafile` overrides the file's own) into load

@@ -259,10 +259,12 @@ fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
     runs
 }
 
-/// A line figure: every series as a curve, a legend to the right of the plot (never over the
-/// data) and, where `stance_end` is given, the stance phase shaded with both phases labelled
-/// above the plot.
-pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
+/// A chart on `f64` axes in an SVG drawing.
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Refuses a line figure that cannot be drawn: no series, a series whose x and y differ in
+/// length, a stance end that is not finite.
+fn check_line_figure(fig: &LineFigure) -> Result<(), ReportError> {
     let id = fig.id.as_str();
     if fig.series.is_empty() {
         return Err(figure_error(id, "has no series to draw"));
@@ -285,9 +287,12 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
             return Err(figure_error(id, format!("stance_end is {se}")));
         }
     }
+    Ok(())
+}
 
-    let runs: Vec<Vec<Vec<(f64, f64)>>> =
-        fig.series.iter().map(|s| finite_runs(&s.x, &s.y)).collect();
+/// The smallest and largest x and y of the points of `runs` as (x_lo, x_hi, y_lo, y_hi);
+/// without points, lo > hi.
+fn data_bounds(runs: &[Vec<Vec<(f64, f64)>>]) -> (f64, f64, f64, f64) {
     let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -300,52 +305,94 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
         y_lo = y_lo.min(y);
         y_hi = y_hi.max(y);
     }
-    let has_data = x_lo <= x_hi;
-    let (x0, x1) = padded_range(id, x_lo, x_hi, 0.0)?;
-    let (y0, y1) = padded_range(id, y_lo, y_hi, 0.06)?;
+    (x_lo, x_hi, y_lo, y_hi)
+}
 
-    // legend: one row per series, labels wrapped to the legend's width
-    const SAMPLE_W: i32 = 38;
-    const LEGEND_MAX_W: f64 = 300.0;
+/// Width (px) of a legend row's line sample.
+const SAMPLE_W: i32 = 38;
+/// Widest a line figure's legend gets (px).
+const LEGEND_MAX_W: f64 = 300.0;
+
+/// A line figure's legend: one row per series, its label wrapped to the legend's width.
+struct Legend {
+    /// Each series' label, line by line.
+    lines: Vec<Vec<String>>,
+    /// Width (px) of the legend's column at the figure's right.
+    width: u32,
+    /// Height (px) of a label line, and the gap between rows.
+    line_h: i32,
+    row_gap: i32,
+    /// Height (px) of all rows.
+    height: i32,
+}
+
+fn legend_layout(fig: &LineFigure) -> Legend {
     let label_room = LEGEND_MAX_W - SAMPLE_W as f64 - 24.0;
     let max_chars = (label_room / (CHAR_WIDTH_EM * px(LEGEND_SIZE)))
         .floor()
         .max(8.0) as usize;
-    let legend_lines: Vec<Vec<String>> = fig
+    let lines: Vec<Vec<String>> = fig
         .series
         .iter()
         .map(|s| wrap(&s.label, max_chars))
         .collect();
-    let widest = legend_lines
+    let widest = lines
         .iter()
         .flatten()
         .map(|l| text_width(l, LEGEND_SIZE))
         .fold(0.0, f64::max);
-    let legend_w = (widest + SAMPLE_W as f64 + 34.0).clamp(130.0, LEGEND_MAX_W) as u32;
+    let width = (widest + SAMPLE_W as f64 + 34.0).clamp(130.0, LEGEND_MAX_W) as u32;
     let line_h = (px(LEGEND_SIZE) * 1.25).round() as i32;
     let row_gap = 8;
-    let legend_h: i32 = legend_lines
+    let height: i32 = lines
         .iter()
         .map(|l| l.len() as i32 * line_h + row_gap)
         .sum();
+    Legend {
+        lines,
+        width,
+        line_h,
+        row_gap,
+        height,
+    }
+}
+
+/// Estimated width (px) of the widest y tick label of an axis from `y0` to `y1`.
+fn y_tick_width(fmt_y: &impl Fn(&f64) -> String, y0: f64, y1: f64) -> f64 {
+    [y0, y1, (y0 + y1) / 2.0]
+        .iter()
+        .map(|v| text_width(&fmt_y(v), TICK_SIZE))
+        .fold(0.0, f64::max)
+}
+
+/// A line figure: every series as a curve, a legend to the right of the plot (never over the
+/// data) and, where `stance_end` is given, the stance phase shaded with both phases labelled
+/// above the plot.
+pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
+    let id = fig.id.as_str();
+    check_line_figure(fig)?;
+    let runs: Vec<Vec<Vec<(f64, f64)>>> =
+        fig.series.iter().map(|s| finite_runs(&s.x, &s.y)).collect();
+    let (x_lo, x_hi, y_lo, y_hi) = data_bounds(&runs);
+    let has_data = x_lo <= x_hi;
+    let (x0, x1) = padded_range(id, x_lo, x_hi, 0.0)?;
+    let (y0, y1) = padded_range(id, y_lo, y_hi, 0.06)?;
+    let legend = legend_layout(fig);
 
     let width = 960u32;
     let title = title_lines(&fig.title, width);
     let strip = title_strip(&title);
-    let height = (540 + strip - TITLE_STRIP).max(strip + 40 + legend_h as u32 + 20);
+    let height = (540 + strip - TITLE_STRIP).max(strip + 40 + legend.height as u32 + 20);
     let desc_size = axis_desc_size(
         &fig.x_label,
         &fig.y_label,
-        (width - legend_w) as f64 - 120.0,
+        (width - legend.width) as f64 - 120.0,
         (height - strip) as f64 - 120.0,
     );
 
     let fmt_x = tick_formatter(x0, x1, X_LABELS);
     let fmt_y = tick_formatter(y0, y1, Y_LABELS);
-    let y_tick_w = [y0, y1, (y0 + y1) / 2.0]
-        .iter()
-        .map(|v| text_width(&fmt_y(v), TICK_SIZE))
-        .fold(0.0, f64::max);
+    let y_tick_w = y_tick_width(&fmt_y, y0, y1);
 
     let mut svg = String::new();
     {
@@ -353,7 +400,7 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
         root.fill(&WHITE).map_err(drawing_error(id))?;
         draw_title(&root, id, &title, width)?;
         let body = root.margin(strip, 0, 0, 0);
-        let (plot_area, _legend_area) = body.split_horizontally(width - legend_w);
+        let (plot_area, _legend_area) = body.split_horizontally(width - legend.width);
 
         let top_margin = if fig.stance_end.is_some() { 34 } else { 14 };
         let mut chart = ChartBuilder::on(&plot_area)
@@ -367,15 +414,7 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
             .map_err(drawing_error(id))?;
 
         if let Some(se) = fig.stance_end {
-            let band_end = se.clamp(x0, x1);
-            if band_end > x0 {
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(x0, y0), (band_end, y1)],
-                        RGBColor(70, 110, 160).mix(0.10).filled(),
-                    )))
-                    .map_err(drawing_error(id))?;
-            }
+            draw_stance_band(&mut chart, id, se, (x0, x1), (y0, y1))?;
         }
 
         chart
@@ -396,53 +435,10 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
 
         let (px_x, px_y) = chart.plotting_area().get_pixel_range();
         let plot_top = px_y.start;
-
         if let Some(se) = fig.stance_end {
-            let phase_style = TextStyle::from(("sans-serif", LEGEND_SIZE).into_font())
-                .color(&RGBColor(50, 70, 100))
-                .pos(Pos::new(HPos::Center, VPos::Bottom));
-            if se > x0 && se < x1 {
-                let (sx, _) = chart.backend_coord(&(se, y0));
-                draw_pixel_path(
-                    &root,
-                    id,
-                    vec![(sx, px_y.start), (sx, px_y.end)],
-                    RGBColor(50, 70, 100).mix(0.7).stroke_width(1),
-                    Some((6, 4)),
-                )?;
-            }
-            let label_y = plot_top - 8;
-            if se > x0 {
-                let (a, _) = chart.backend_coord(&(x0, y0));
-                let (b, _) = chart.backend_coord(&(se.min(x1), y0));
-                root.draw(&Text::new(
-                    "stance",
-                    ((a + b) / 2, label_y),
-                    phase_style.clone(),
-                ))
-                .map_err(drawing_error(id))?;
-            }
-            if se < x1 {
-                let (a, _) = chart.backend_coord(&(se.max(x0), y0));
-                let (b, _) = chart.backend_coord(&(x1, y0));
-                root.draw(&Text::new("swing", ((a + b) / 2, label_y), phase_style))
-                    .map_err(drawing_error(id))?;
-            }
+            draw_phase_labels(&root, &chart, id, se, (x0, x1), y0)?;
         }
-
-        for (i, series_runs) in runs.iter().enumerate() {
-            let (colour, dash) = series_style(i);
-            let style = colour.stroke_width(2);
-            for run in series_runs {
-                let pixels: Vec<(i32, i32)> = run.iter().map(|p| chart.backend_coord(p)).collect();
-                if pixels.len() == 1 {
-                    root.draw(&Circle::new(pixels[0], 3, colour.filled()))
-                        .map_err(drawing_error(id))?;
-                } else {
-                    draw_pixel_path(&root, id, pixels, style, dash)?;
-                }
-            }
-        }
+        draw_curves(&root, &chart, id, &runs)?;
         if !has_data {
             draw_note(
                 &root,
@@ -451,36 +447,150 @@ pub fn line_figure_svg(fig: &LineFigure) -> Result<String, ReportError> {
                 ((px_x.start + px_x.end) / 2, (px_y.start + px_y.end) / 2),
             )?;
         }
-
         // legend, top-aligned with the plot
-        let legend_x = (width - legend_w) as i32 + 6;
-        let mut y = plot_top + 4;
-        let label_style = TextStyle::from(("sans-serif", LEGEND_SIZE).into_font())
-            .color(&BLACK)
-            .pos(Pos::new(HPos::Left, VPos::Center));
-        for (i, lines) in legend_lines.iter().enumerate() {
-            let (colour, dash) = series_style(i);
-            let mid = y + line_h / 2;
-            draw_pixel_path(
-                &root,
-                id,
-                vec![(legend_x, mid), (legend_x + SAMPLE_W, mid)],
-                colour.stroke_width(2),
-                dash,
-            )?;
-            for (k, line) in lines.iter().enumerate() {
-                root.draw(&Text::new(
-                    line.clone(),
-                    (legend_x + SAMPLE_W + 8, mid + k as i32 * line_h),
-                    label_style.clone(),
-                ))
-                .map_err(drawing_error(id))?;
-            }
-            y += lines.len() as i32 * line_h + row_gap;
-        }
+        let legend_x = (width - legend.width) as i32 + 6;
+        draw_legend(&root, id, &legend, (legend_x, plot_top + 4))?;
         root.present().map_err(drawing_error(id))?;
     }
     Ok(svg)
+}
+
+/// Shades the stance phase, from the x axis' start to `se`, over the plot's height.
+fn draw_stance_band(
+    chart: &mut Chart,
+    id: &str,
+    se: f64,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<(), ReportError> {
+    let band_end = se.clamp(x0, x1);
+    if band_end > x0 {
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(x0, y0), (band_end, y1)],
+                RGBColor(70, 110, 160).mix(0.10).filled(),
+            )))
+            .map_err(drawing_error(id))?;
+    }
+    Ok(())
+}
+
+/// A dashed line where stance ends and the labels "stance" and "swing" above the plot, each
+/// centred over its phase.
+fn draw_phase_labels(
+    root: &Root,
+    chart: &Chart,
+    id: &str,
+    se: f64,
+    (x0, x1): (f64, f64),
+    y0: f64,
+) -> Result<(), ReportError> {
+    let (_, px_y) = chart.plotting_area().get_pixel_range();
+    let phase_style = TextStyle::from(("sans-serif", LEGEND_SIZE).into_font())
+        .color(&RGBColor(50, 70, 100))
+        .pos(Pos::new(HPos::Center, VPos::Bottom));
+    if se > x0 && se < x1 {
+        let (sx, _) = chart.backend_coord(&(se, y0));
+        draw_pixel_path(
+            root,
+            id,
+            vec![(sx, px_y.start), (sx, px_y.end)],
+            RGBColor(50, 70, 100).mix(0.7).stroke_width(1),
+            Some((6, 4)),
+        )?;
+    }
+    let label_y = px_y.start - 8;
+    if se > x0 {
+        let (a, _) = chart.backend_coord(&(x0, y0));
+        let (b, _) = chart.backend_coord(&(se.min(x1), y0));
+        root.draw(&Text::new(
+            "stance",
+            ((a + b) / 2, label_y),
+            phase_style.clone(),
+        ))
+        .map_err(drawing_error(id))?;
+    }
+    if se < x1 {
+        let (a, _) = chart.backend_coord(&(se.max(x0), y0));
+        let (b, _) = chart.backend_coord(&(x1, y0));
+        root.draw(&Text::new("swing", ((a + b) / 2, label_y), phase_style))
+            .map_err(drawing_error(id))?;
+    }
+    Ok(())
+}
+
+/// Every series' runs of finite points as curves in the series' style; a run of one point as
+/// a dot.
+fn draw_curves(
+    root: &Root,
+    chart: &Chart,
+    id: &str,
+    runs: &[Vec<Vec<(f64, f64)>>],
+) -> Result<(), ReportError> {
+    for (i, series_runs) in runs.iter().enumerate() {
+        let (colour, dash) = series_style(i);
+        let style = colour.stroke_width(2);
+        for run in series_runs {
+            let pixels: Vec<(i32, i32)> = run.iter().map(|p| chart.backend_coord(p)).collect();
+            if pixels.len() == 1 {
+                root.draw(&Circle::new(pixels[0], 3, colour.filled()))
+                    .map_err(drawing_error(id))?;
+            } else {
+                draw_pixel_path(root, id, pixels, style, dash)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The legend's rows from `(x, y)` (px) down: each series' line sample and its label.
+fn draw_legend(
+    root: &Root,
+    id: &str,
+    legend: &Legend,
+    (legend_x, top): (i32, i32),
+) -> Result<(), ReportError> {
+    let line_h = legend.line_h;
+    let mut y = top;
+    let label_style = TextStyle::from(("sans-serif", LEGEND_SIZE).into_font())
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, lines) in legend.lines.iter().enumerate() {
+        let (colour, dash) = series_style(i);
+        let mid = y + line_h / 2;
+        draw_pixel_path(
+            root,
+            id,
+            vec![(legend_x, mid), (legend_x + SAMPLE_W, mid)],
+            colour.stroke_width(2),
+            dash,
+        )?;
+        for (k, line) in lines.iter().enumerate() {
+            root.draw(&Text::new(
+                line.clone(),
+                (legend_x + SAMPLE_W + 8, mid + k as i32 * line_h),
+                label_style.clone(),
+            ))
+            .map_err(drawing_error(id))?;
+        }
+        y += lines.len() as i32 * line_h + legend.row_gap;
+    }
+    Ok(())
+}
+
+/// Each group's sample count as written under its label: "n = N", with "(+K NaN)" where
+/// samples are not finite.
+fn group_counts(fig: &BoxFigure, stats: &[Option<BoxStats>]) -> Vec<String> {
+    fig.groups
+        .iter()
+        .zip(stats)
+        .map(|((_, samples), s)| match s {
+            Some(s) if s.non_finite > 0 => format!("n = {} (+{} NaN)", s.n, s.non_finite),
+            Some(s) => format!("n = {}", s.n),
+            None if samples.is_empty() => "n = 0".to_string(),
+            None => format!("n = 0 (+{} NaN)", samples.len()),
+        })
+        .collect()
 }
 
 /// A box figure: per group a box from q1 to q3 with the median, whiskers to the last samples
@@ -505,11 +615,7 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
     let height = 560 + strip - TITLE_STRIP;
 
     let fmt_y = tick_formatter(y0, y1, Y_LABELS);
-    let y_tick_w = [y0, y1, (y0 + y1) / 2.0]
-        .iter()
-        .map(|v| text_width(&fmt_y(v), TICK_SIZE))
-        .fold(0.0, f64::max);
-    let y_area = (y_tick_w + 52.0).round() as u32;
+    let y_area = (y_tick_width(&fmt_y, y0, y1) + 52.0).round() as u32;
     let (margin_left, margin_right) = (10u32, 24u32);
     let slot_px = (width - y_area - margin_left - margin_right) as f64 / n_groups as f64;
     let max_chars = ((slot_px - 10.0) / (CHAR_WIDTH_EM * px(TICK_SIZE)))
@@ -520,17 +626,7 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
         .iter()
         .map(|(label, _)| wrap(label, max_chars))
         .collect();
-    let counts: Vec<String> = fig
-        .groups
-        .iter()
-        .zip(&stats)
-        .map(|((_, samples), s)| match s {
-            Some(s) if s.non_finite > 0 => format!("n = {} (+{} NaN)", s.n, s.non_finite),
-            Some(s) => format!("n = {}", s.n),
-            None if samples.is_empty() => "n = 0".to_string(),
-            None => format!("n = 0 (+{} NaN)", samples.len()),
-        })
-        .collect();
+    let counts = group_counts(fig, &stats);
     let label_line_h = (px(TICK_SIZE) * 1.25).round() as i32;
     let max_label_lines = labels.iter().map(Vec::len).max().unwrap_or(1) as i32;
     let x_area = (12 + (max_label_lines + 1) * label_line_h + 34) as u32;
@@ -572,73 +668,90 @@ pub fn box_figure_svg(fig: &BoxFigure) -> Result<String, ReportError> {
             .draw()
             .map_err(drawing_error(id))?;
         let (_, px_y) = chart.plotting_area().get_pixel_range();
-
-        let box_colour = RGBColor(31, 119, 180);
-        let fill = RGBColor(31, 119, 180).mix(0.22).filled();
-        let outline = box_colour.stroke_width(2);
-        let label_style = TextStyle::from(("sans-serif", TICK_SIZE).into_font())
-            .color(&BLACK)
-            .pos(Pos::new(HPos::Center, VPos::Top));
-        let count_style = TextStyle::from(("sans-serif", TICK_SIZE * 0.85).into_font())
-            .color(&RGBColor(90, 90, 90))
-            .pos(Pos::new(HPos::Center, VPos::Top));
         for (i, s) in stats.iter().enumerate() {
             let c = i as f64 + 0.5;
             let (cx, _) = chart.backend_coord(&(c, y0));
-            let mut ty = px_y.end + 10;
-            for line in &labels[i] {
-                root.draw(&Text::new(line.clone(), (cx, ty), label_style.clone()))
-                    .map_err(drawing_error(id))?;
-                ty += label_line_h;
-            }
-            root.draw(&Text::new(counts[i].clone(), (cx, ty), count_style.clone()))
-                .map_err(drawing_error(id))?;
-            let Some(s) = s else {
-                draw_note(&root, id, "no data", (cx, (px_y.start + px_y.end) / 2))?;
-                continue;
-            };
-            let px_at = |x: f64, y: f64| chart.backend_coord(&(x, y));
-            let (half, cap) = (0.28, 0.12);
-            // whiskers with caps
-            for (from, to) in [(s.q1, s.whisker_low), (s.q3, s.whisker_high)] {
-                if to != from {
-                    root.draw(&PathElement::new(
-                        vec![px_at(c, from), px_at(c, to)],
-                        box_colour.stroke_width(1),
-                    ))
-                    .map_err(drawing_error(id))?;
-                }
-                root.draw(&PathElement::new(
-                    vec![px_at(c - cap, to), px_at(c + cap, to)],
-                    box_colour.stroke_width(2),
-                ))
-                .map_err(drawing_error(id))?;
-            }
-            root.draw(&Rectangle::new(
-                [px_at(c - half, s.q3), px_at(c + half, s.q1)],
-                fill,
-            ))
-            .map_err(drawing_error(id))?;
-            root.draw(&Rectangle::new(
-                [px_at(c - half, s.q3), px_at(c + half, s.q1)],
-                outline,
-            ))
-            .map_err(drawing_error(id))?;
-            root.draw(&PathElement::new(
-                vec![px_at(c - half, s.median), px_at(c + half, s.median)],
-                RGBColor(200, 40, 30).stroke_width(3),
-            ))
-            .map_err(drawing_error(id))?;
-            if s.n == 1 {
-                root.draw(&Circle::new(px_at(c, s.median), 4, box_colour.filled()))
-                    .map_err(drawing_error(id))?;
-            }
-            for &o in &s.outliers {
-                root.draw(&Circle::new(px_at(c, o), 4, BLACK.stroke_width(1)))
-                    .map_err(drawing_error(id))?;
+            draw_group_label(&root, id, &labels[i], &counts[i], (cx, px_y.end + 10))?;
+            match s {
+                Some(s) => draw_box(&root, &chart, id, c, s)?,
+                None => draw_note(&root, id, "no data", (cx, (px_y.start + px_y.end) / 2))?,
             }
         }
         root.present().map_err(drawing_error(id))?;
     }
     Ok(svg)
+}
+
+/// A group's label, line by line, and its sample count under it, centred at `(cx, top)` (px).
+fn draw_group_label(
+    root: &Root,
+    id: &str,
+    label: &[String],
+    count: &str,
+    (cx, top): (i32, i32),
+) -> Result<(), ReportError> {
+    let label_style = TextStyle::from(("sans-serif", TICK_SIZE).into_font())
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Center, VPos::Top));
+    let count_style = TextStyle::from(("sans-serif", TICK_SIZE * 0.85).into_font())
+        .color(&RGBColor(90, 90, 90))
+        .pos(Pos::new(HPos::Center, VPos::Top));
+    let label_line_h = (px(TICK_SIZE) * 1.25).round() as i32;
+    let mut ty = top;
+    for line in label {
+        root.draw(&Text::new(line.clone(), (cx, ty), label_style.clone()))
+            .map_err(drawing_error(id))?;
+        ty += label_line_h;
+    }
+    root.draw(&Text::new(count.to_string(), (cx, ty), count_style))
+        .map_err(drawing_error(id))
+}
+
+/// One group's box at x = `c`: whiskers with caps, the box from q1 to q3 filled and outlined,
+/// the median, a dot where there is one sample, the outliers as circles.
+fn draw_box(root: &Root, chart: &Chart, id: &str, c: f64, s: &BoxStats) -> Result<(), ReportError> {
+    let box_colour = RGBColor(31, 119, 180);
+    let fill = RGBColor(31, 119, 180).mix(0.22).filled();
+    let outline = box_colour.stroke_width(2);
+    let px_at = |x: f64, y: f64| chart.backend_coord(&(x, y));
+    let (half, cap) = (0.28, 0.12);
+    // whiskers with caps
+    for (from, to) in [(s.q1, s.whisker_low), (s.q3, s.whisker_high)] {
+        if to != from {
+            root.draw(&PathElement::new(
+                vec![px_at(c, from), px_at(c, to)],
+                box_colour.stroke_width(1),
+            ))
+            .map_err(drawing_error(id))?;
+        }
+        root.draw(&PathElement::new(
+            vec![px_at(c - cap, to), px_at(c + cap, to)],
+            box_colour.stroke_width(2),
+        ))
+        .map_err(drawing_error(id))?;
+    }
+    root.draw(&Rectangle::new(
+        [px_at(c - half, s.q3), px_at(c + half, s.q1)],
+        fill,
+    ))
+    .map_err(drawing_error(id))?;
+    root.draw(&Rectangle::new(
+        [px_at(c - half, s.q3), px_at(c + half, s.q1)],
+        outline,
+    ))
+    .map_err(drawing_error(id))?;
+    root.draw(&PathElement::new(
+        vec![px_at(c - half, s.median), px_at(c + half, s.median)],
+        RGBColor(200, 40, 30).stroke_width(3),
+    ))
+    .map_err(drawing_error(id))?;
+    if s.n == 1 {
+        root.draw(&Circle::new(px_at(c, s.median), 4, box_colour.filled()))
+            .map_err(drawing_error(id))?;
+    }
+    for &o in &s.outliers {
+        root.draw(&Circle::new(px_at(c, o), 4, BLACK.stroke_width(1)))
+            .map_err(drawing_error(id))?;
+    }
+    Ok(())
 }

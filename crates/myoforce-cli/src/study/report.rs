@@ -77,10 +77,22 @@ fn kind_axis(kind: &str) -> &'static str {
     }
 }
 
+/// The study's report: the baseline, one section per variation, the tables.
 pub fn build(study: &Study, a: &Analysis) -> Report {
-    let mut sections = Vec::new();
+    let mut sections = vec![baseline_section(study, a)];
+    for vi in 0..study.variations.len() {
+        sections.push(variation_section(study, a, vi));
+    }
+    sections.push(tables_section(study, a));
+    Report {
+        title: study.title.clone(),
+        sections,
+    }
+}
+
+/// The baseline against the measured force, per model and trial (Fig 3.6).
+fn baseline_section(study: &Study, a: &Analysis) -> Section {
     let j = &study.joint;
-    // the baseline against the measured force, per model and trial (Fig 3.6)
     let mut base = Section {
         heading: format!("Baseline: {} {}", study.baseline.criterion, study.baseline.design),
         text: vec![format!(
@@ -133,153 +145,183 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
             stance_end: stance_end(&a.stance[r.model][r.trial], &x),
         }));
     }
-    sections.push(base);
-    for (vi, v) in study.variations.iter().enumerate() {
-        let mut sec = Section {
-            heading: format!("Variation {} ({})", v.name, v.kind),
-            ..Default::default()
+    base
+}
+
+/// A variation's section: per model and trial its force (and active muscles, EMG) figures,
+/// then its box plots.
+fn variation_section(study: &Study, a: &Analysis, vi: usize) -> Section {
+    let v = &study.variations[vi];
+    let mut sec = Section {
+        heading: format!("Variation {} ({})", v.name, v.kind),
+        ..Default::default()
+    };
+    for mi in 0..study.models.len() {
+        for ti in 0..study.trials.len() {
+            variation_trial_figures(study, a, vi, mi, ti, &mut sec.figures);
+        }
+    }
+    variation_box_figures(study, a, vi, &mut sec.figures);
+    sec
+}
+
+/// A variation's figures of one model and trial: the contact force magnitude per variant
+/// against the measured force (or the baseline), the number of active muscles (criteria and
+/// shift), and muscle activity against EMG where the trial has it.
+fn variation_trial_figures(
+    study: &Study,
+    a: &Analysis,
+    vi: usize,
+    mi: usize,
+    ti: usize,
+    figures: &mut Vec<Figure>,
+) {
+    let (v, j) = (&study.variations[vi], &study.joint);
+    let (ml, t) = (&study.models[mi].0, &study.trials[ti]);
+    let runs: Vec<usize> = (0..study.runs.len())
+        .filter(|&i| {
+            study.runs[i].model == mi
+                && study.runs[i].trial == ti
+                && matches!(study.runs[i].variant, Some((w, _)) if w == vi)
+        })
+        .collect();
+    let b = super::baseline_index(study, mi, ti);
+    let Some(bd) = &a.data[b] else { return };
+    let (x, xl) = x_axis(study, ti, &bd.times);
+    let se = stance_end(&a.stance[mi][ti], &x);
+    let mut force = Vec::new();
+    let mut active = Vec::new();
+    if let Some(m) = &a.measured[mi][ti] {
+        // a gap where there is no measurement
+        force.push(Series {
+            label: "measured".into(),
+            x: x[..m.len().min(x.len())].to_vec(),
+            y: m.iter()
+                .take(x.len())
+                .map(|v| v.map_or(f64::NAN, |v| measures::norm(&v)))
+                .collect(),
+        });
+    } else {
+        force.push(solved_series(
+            "baseline".into(),
+            &x,
+            bd.joint_force_bw.iter().map(measures::norm),
+            &bd.solved,
+        ));
+    }
+    for &i in &runs {
+        let Some(d) = &a.data[i] else { continue };
+        let label = match study.runs[i].variant {
+            Some((w, k)) => study.variations[w].variants[k].legend.clone(),
+            None => a.runs[i].variant.clone(),
         };
-        for (mi, (ml, _)) in study.models.iter().enumerate() {
-            for (ti, t) in study.trials.iter().enumerate() {
-                let runs: Vec<usize> = (0..study.runs.len())
+        force.push(solved_series(
+            label.clone(),
+            &x,
+            d.joint_force_bw.iter().map(measures::norm),
+            &d.solved,
+        ));
+        active.push(solved_series(
+            label,
+            &x,
+            d.active_muscles.iter().map(|n| *n as f64),
+            &d.solved,
+        ));
+    }
+    let id = fig_id(&format!("{}_{ml}_{}", v.name, t.name));
+    figures.push(Figure::Line(LineFigure {
+        id: format!("{id}_force"),
+        title: format!("{ml} {}: {j} contact force magnitude per variant", t.name),
+        x_label: xl.clone(),
+        y_label: format!("{j} contact force (BW)"),
+        series: force,
+        stance_end: se,
+    }));
+    if matches!(v.kind, "criteria" | "shift") {
+        figures.push(Figure::Line(LineFigure {
+            id: format!("{id}_active"),
+            title: format!("{ml} {}: number of active muscles", t.name),
+            x_label: xl.clone(),
+            y_label: "active muscles (-)".into(),
+            series: active,
+            stance_end: se,
+        }));
+    }
+    if let Some(e) = &t.emg {
+        if let Some(f) = emg_figure(e, &runs, a, study, &x, &xl, se, &id) {
+            figures.push(f);
+        }
+    }
+}
+
+/// A variation's box plots of the discrepancies against the baseline and the measured force:
+/// per variant (all models), and per model where there are several.
+fn variation_box_figures(study: &Study, a: &Analysis, vi: usize, figures: &mut Vec<Figure>) {
+    let (v, j) = (&study.variations[vi], &study.joint);
+    for against in ["baseline", "measured"] {
+        let pick = |r: &super::RunMeasures| {
+            if against == "baseline" {
+                r.abs_vs_baseline.clone()
+            } else {
+                r.abs_vs_measured.clone()
+            }
+        };
+        let groups: Vec<(String, Vec<f64>)> = v
+            .variants
+            .iter()
+            .enumerate()
+            .map(|(ki, k)| {
+                let s: Vec<f64> = (0..study.runs.len())
+                    .filter(|&i| study.runs[i].variant == Some((vi, ki)))
+                    .flat_map(|i| pick(&a.runs[i]))
+                    .collect();
+                (k.legend.clone(), s)
+            })
+            .filter(|g| !g.1.is_empty())
+            .collect();
+        if groups.is_empty() {
+            continue;
+        }
+        figures.push(Figure::Box(BoxFigure {
+            id: fig_id(&format!("{}_box_{against}", v.name)),
+            title: format!("{}: discrepancy of the {j} contact force against the {against} (all models and trials)", v.name),
+            x_label: kind_axis(v.kind).into(),
+            y_label: "absolute difference, Eqn 2.41 (BW)".into(),
+            groups,
+        }));
+        let per_model: Vec<(String, Vec<f64>)> = study
+            .models
+            .iter()
+            .enumerate()
+            .map(|(mi, (ml, _))| {
+                let s: Vec<f64> = (0..study.runs.len())
                     .filter(|&i| {
                         study.runs[i].model == mi
-                            && study.runs[i].trial == ti
                             && matches!(study.runs[i].variant, Some((w, _)) if w == vi)
                     })
+                    .flat_map(|i| pick(&a.runs[i]))
                     .collect();
-                let b = super::baseline_index(study, mi, ti);
-                let Some(bd) = &a.data[b] else { continue };
-                let (x, xl) = x_axis(study, ti, &bd.times);
-                let se = stance_end(&a.stance[mi][ti], &x);
-                let mut force = Vec::new();
-                let mut active = Vec::new();
-                if let Some(m) = &a.measured[mi][ti] {
-                    // a gap where there is no measurement
-                    force.push(Series {
-                        label: "measured".into(),
-                        x: x[..m.len().min(x.len())].to_vec(),
-                        y: m.iter()
-                            .take(x.len())
-                            .map(|v| v.map_or(f64::NAN, |v| measures::norm(&v)))
-                            .collect(),
-                    });
-                } else {
-                    force.push(solved_series(
-                        "baseline".into(),
-                        &x,
-                        bd.joint_force_bw.iter().map(measures::norm),
-                        &bd.solved,
-                    ));
-                }
-                for &i in &runs {
-                    let Some(d) = &a.data[i] else { continue };
-                    let label = match study.runs[i].variant {
-                        Some((w, k)) => study.variations[w].variants[k].legend.clone(),
-                        None => a.runs[i].variant.clone(),
-                    };
-                    force.push(solved_series(
-                        label.clone(),
-                        &x,
-                        d.joint_force_bw.iter().map(measures::norm),
-                        &d.solved,
-                    ));
-                    active.push(solved_series(
-                        label,
-                        &x,
-                        d.active_muscles.iter().map(|n| *n as f64),
-                        &d.solved,
-                    ));
-                }
-                let id = fig_id(&format!("{}_{ml}_{}", v.name, t.name));
-                sec.figures.push(Figure::Line(LineFigure {
-                    id: format!("{id}_force"),
-                    title: format!("{ml} {}: {j} contact force magnitude per variant", t.name),
-                    x_label: xl.clone(),
-                    y_label: format!("{j} contact force (BW)"),
-                    series: force,
-                    stance_end: se,
-                }));
-                if matches!(v.kind, "criteria" | "shift") {
-                    sec.figures.push(Figure::Line(LineFigure {
-                        id: format!("{id}_active"),
-                        title: format!("{ml} {}: number of active muscles", t.name),
-                        x_label: xl.clone(),
-                        y_label: "active muscles (-)".into(),
-                        series: active,
-                        stance_end: se,
-                    }));
-                }
-                if let Some(e) = &t.emg {
-                    if let Some(f) = emg_figure(e, &runs, a, study, &x, &xl, se, &id) {
-                        sec.figures.push(f);
-                    }
-                }
-            }
-        }
-        // box plots: per variant (all models), and per model
-        for against in ["baseline", "measured"] {
-            let pick = |r: &super::RunMeasures| {
-                if against == "baseline" {
-                    r.abs_vs_baseline.clone()
-                } else {
-                    r.abs_vs_measured.clone()
-                }
-            };
-            let groups: Vec<(String, Vec<f64>)> = v
-                .variants
-                .iter()
-                .enumerate()
-                .map(|(ki, k)| {
-                    let s: Vec<f64> = (0..study.runs.len())
-                        .filter(|&i| study.runs[i].variant == Some((vi, ki)))
-                        .flat_map(|i| pick(&a.runs[i]))
-                        .collect();
-                    (k.legend.clone(), s)
-                })
-                .filter(|g| !g.1.is_empty())
-                .collect();
-            if groups.is_empty() {
-                continue;
-            }
-            sec.figures.push(Figure::Box(BoxFigure {
-                id: fig_id(&format!("{}_box_{against}", v.name)),
-                title: format!("{}: discrepancy of the {j} contact force against the {against} (all models and trials)", v.name),
-                x_label: kind_axis(v.kind).into(),
+                (ml.clone(), s)
+            })
+            .filter(|g| !g.1.is_empty())
+            .collect();
+        if per_model.len() > 1 {
+            figures.push(Figure::Box(BoxFigure {
+                id: fig_id(&format!("{}_box_{against}_by_model", v.name)),
+                title: format!(
+                    "{}: discrepancy against the {against} per subject (all variants)",
+                    v.name
+                ),
+                x_label: "subject".into(),
                 y_label: "absolute difference, Eqn 2.41 (BW)".into(),
-                groups,
+                groups: per_model,
             }));
-            let per_model: Vec<(String, Vec<f64>)> = study
-                .models
-                .iter()
-                .enumerate()
-                .map(|(mi, (ml, _))| {
-                    let s: Vec<f64> = (0..study.runs.len())
-                        .filter(|&i| {
-                            study.runs[i].model == mi
-                                && matches!(study.runs[i].variant, Some((w, _)) if w == vi)
-                        })
-                        .flat_map(|i| pick(&a.runs[i]))
-                        .collect();
-                    (ml.clone(), s)
-                })
-                .filter(|g| !g.1.is_empty())
-                .collect();
-            if per_model.len() > 1 {
-                sec.figures.push(Figure::Box(BoxFigure {
-                    id: fig_id(&format!("{}_box_{against}_by_model", v.name)),
-                    title: format!(
-                        "{}: discrepancy against the {against} per subject (all variants)",
-                        v.name
-                    ),
-                    x_label: "subject".into(),
-                    y_label: "absolute difference, Eqn 2.41 (BW)".into(),
-                    groups: per_model,
-                }));
-            }
         }
-        sections.push(sec);
     }
+}
+
+/// The study's tables (those of its CSV files but the runs and the active muscles).
+fn tables_section(study: &Study, a: &Analysis) -> Section {
     let mut tsec = Section {
         heading: "Tables".into(),
         ..Default::default()
@@ -295,11 +337,7 @@ pub fn build(study: &Study, a: &Analysis) -> Report {
             rows: t.rows,
         });
     }
-    sections.push(tsec);
-    Report {
-        title: study.title.clone(),
-        sections,
-    }
+    tsec
 }
 
 /// Activity of the EMG's muscles per variant against the measured EMG (Fig 3.15).
