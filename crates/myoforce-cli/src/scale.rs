@@ -11,7 +11,9 @@ use clap::Args;
 use myoforce_io::storage::write_atomic;
 use myoforce_osim::markers::read_marker_set;
 use myoforce_osim::scale::{self, frame_range};
-use myoforce_osim::scale_setup::read_scale_setup;
+use myoforce_osim::scale_setup::{
+    read_scale_setup, MarkerPlacerSetup, ModelScalerSetup, ScaleSetup,
+};
 use myoforce_osim::scaled_osim;
 use myoforce_osim::tree::OsimModel;
 use myoforce_osim::ConversionOptions;
@@ -79,25 +81,13 @@ fn scaled_osim_text(
     Ok(Some(text))
 }
 
+/// A static pose: the scaled model it was placed on, its coordinates, its time (s).
+type StaticPose = (myoforce::Model, Vec<f64>, f64);
+
 pub fn run(args: &ScaleArgs) -> Result<()> {
     let started = Instant::now();
     let setup = read_scale_setup(&args.setup)?;
-    let model_path = args
-        .model
-        .clone()
-        .or_else(|| setup.model_file.clone())
-        .context("no generic model: give --model FILE.osim (or a GenericModelMaker model_file)")?;
-    if !model_path.is_file() {
-        bail!(
-            "{}: the generic model {} does not exist; give it with --model FILE.osim",
-            setup.source.display(),
-            model_path.display()
-        );
-    }
-    let mut osim = myoforce_osim::read_model(&model_path)?;
-    if let Some(ms) = &setup.marker_set_file {
-        osim.update_marker_set(&read_marker_set(ms)?, ms)?;
-    }
+    let (model_path, mut osim) = generic_model(args, &setup)?;
     let out = args.out.clone().unwrap_or_else(|| {
         setup
             .source
@@ -123,114 +113,28 @@ pub fn run(args: &ScaleArgs) -> Result<()> {
         .transpose()?;
     let scaler_frames = scaler_table.as_ref().map(crate::ik::frames);
     let factors = scale::scale_factors(&setup, &model, &osim, scaler_frames.as_ref(), &mut notes)?;
-    let generic_text = myoforce_osim::xml::read_text(&model_path)?;
+    let generic = Generic {
+        text: myoforce_osim::xml::read_text(&model_path)?,
+        path: model_path,
+    };
     let mut ratios = Vec::new();
     if let Some(s) = setup.scaler.as_ref().filter(|s| s.apply) {
-        let before = scale::default_pose_lengths(&osim)?;
-        scale::scale_model(
-            &mut osim,
-            &factors.bodies,
-            s.preserve_mass_distribution,
-            setup.mass,
-        );
-        ratios = scale::scale_muscle_lengths(&mut osim, &before)?;
-        // the model before marker placement, where markers are placed after
         let placing = setup.placer.as_ref().is_some_and(|p| p.apply);
-        if let (Some(f), true) = (&s.output_model_file, placing) {
-            let text = scaled_osim_text(
-                &generic_text,
-                &model_path,
-                &osim,
-                &factors.bodies,
-                &ratios,
-                &name,
-                &mut notes,
-            )?;
-            if let Some(text) = text {
-                let path = out.join(file_name(&Some(f.clone()), String::new()));
-                write_atomic(&path, text.as_bytes())
-                    .with_context(|| format!("writing {}", path.display()))?;
-            }
-        }
-        let scale_file = out.join(file_name(
-            &s.output_scale_file,
-            format!("{name}_scaleSet_applied.xml"),
-        ));
-        write_atomic(
-            &scale_file,
-            scale::scale_set_xml(&factors.bodies).as_bytes(),
-        )
-        .with_context(|| format!("writing {}", scale_file.display()))?;
+        ratios = scale_bodies(
+            &setup, s, placing, &mut osim, &factors, &generic, &name, &out, &mut notes,
+        )?;
     }
     let mut pose = None;
     if let Some(p) = setup.placer.as_ref().filter(|p| p.apply) {
-        if !p.tasks.iter().any(
-            |t| matches!(t, myoforce_osim::ik_setup::IkTask::Marker { weight, .. } if *weight > 0.0),
-        ) {
-            bail!(
-                "{}: the MarkerPlacer's IKTaskSet tracks no marker, so the static pose would stay the model's default pose and every marker would be moved onto the data from there; list the markers (IKMarkerTask, weight > 0) in the MarkerPlacer",
-                setup.source.display()
-            );
-        }
-        let path = args
-            .markers
-            .clone()
-            .or_else(|| p.marker_file.clone())
-            .context("marker placement needs the static trial: give --markers FILE.trc (or the MarkerPlacer's marker_file)")?;
-        let table = crate::ik::load_markers(&path, None)?;
-        let data = crate::ik::frames(&table);
-        let [t0, t1] = p
-            .time_range
-            .context("the MarkerPlacer's time_range is not given")?;
-        let (first, last) = (
-            table.times[0],
-            *table.times.last().unwrap_or(&table.times[0]),
-        );
-        let frames = frame_range(&table.times, t0.max(first), t1.min(last));
-        let scaled = engine(&osim, false)?;
-        let coordinate_table = p
-            .coordinate_file
-            .as_ref()
-            .map(|f| myoforce_io::storage::Storage::read(f))
-            .transpose()?;
-        let coordinates = match (&coordinate_table, &p.coordinate_file) {
-            (Some(table), Some(path)) => Some(scale::PlacerCoordinates {
-                table,
-                path,
-                time: t0.max(first),
-            }),
-            _ => None,
-        };
-        let q = scale::place_markers(
-            &mut osim,
-            &scaled,
-            &p.tasks,
-            &data,
-            frames,
-            &path,
-            coordinates.as_ref(),
-            &mut notes,
-        )?;
-        pose = Some((scaled, q, table.times[0]));
+        pose = Some(place_markers(args, &setup, p, &mut osim, &mut notes)?);
     }
-    // the MarkerPlacer's output_model_file (the ModelScaler's where no markers are placed)
     let osim_path = out.join(file_name(
-        &setup
-            .placer
-            .as_ref()
-            .filter(|p| p.apply)
-            .map(|p| p.output_model_file.clone())
-            .unwrap_or_else(|| {
-                setup
-                    .scaler
-                    .as_ref()
-                    .and_then(|s| s.output_model_file.clone())
-            }),
+        &final_model_file(&setup),
         format!("{name}_scaled.osim"),
     ));
     let osim_text = scaled_osim_text(
-        &generic_text,
-        &model_path,
+        &generic.text,
+        &generic.path,
         &osim,
         &factors.bodies,
         &ratios,
@@ -246,36 +150,9 @@ pub fn run(args: &ScaleArgs) -> Result<()> {
     for n in &notes {
         eprintln!("note: {n}");
     }
-    let (builder, _) = myoforce_osim::convert(&osim, &ConversionOptions::default())?;
-    let toml_path = out.join(format!("{name}_scaled.toml"));
-    let (text, files) = myoforce_io::model_toml::write_model_with_loads(
-        &builder,
-        &format!("{name}_scaled_loads.sto"),
-    );
-    write_atomic(&toml_path, text.as_bytes())
-        .with_context(|| format!("writing {}", toml_path.display()))?;
-    for (f, contents) in files {
-        write_atomic(&out.join(&f), contents.as_bytes())?;
-    }
-    if let (Some((m, q, t)), Some(p)) = (pose, setup.placer.as_ref()) {
-        let results = myoforce_osim::ik::IkResults {
-            times: vec![t],
-            q,
-            squared_errors: Vec::new(),
-            marker_positions: Vec::new(),
-            observed_markers: Vec::new(),
-            solutions: Vec::new(),
-        };
-        let motion = out.join(file_name(
-            &p.output_motion_file,
-            format!("{name}_static_pose.mot"),
-        ));
-        write_atomic(
-            &motion,
-            myoforce_osim::ik::motion_table(&m, &results)
-                .to_text()
-                .as_bytes(),
-        )?;
+    let toml_path = write_scaled_toml(&osim, &out, &name)?;
+    if let (Some(pose), Some(p)) = (pose, setup.placer.as_ref()) {
+        write_static_pose(pose, p, &out, &name)?;
     }
     println!(
         "scale: {} bodies scaled ({}), total mass {:.3} kg; model {} and {}; {:.3} s",
@@ -302,6 +179,207 @@ pub fn run(args: &ScaleArgs) -> Result<()> {
         },
         started.elapsed().as_secs_f64()
     );
+    Ok(())
+}
+
+/// The generic model's file and its text, which the scaled `.osim` is edited from.
+struct Generic {
+    path: PathBuf,
+    text: String,
+}
+
+/// The generic model (--model, or the GenericModelMaker's model_file) read, with the
+/// setup's marker set in place of its own where the setup names one.
+fn generic_model(args: &ScaleArgs, setup: &ScaleSetup) -> Result<(PathBuf, OsimModel)> {
+    let model_path = args
+        .model
+        .clone()
+        .or_else(|| setup.model_file.clone())
+        .context("no generic model: give --model FILE.osim (or a GenericModelMaker model_file)")?;
+    if !model_path.is_file() {
+        bail!(
+            "{}: the generic model {} does not exist; give it with --model FILE.osim",
+            setup.source.display(),
+            model_path.display()
+        );
+    }
+    let mut osim = myoforce_osim::read_model(&model_path)?;
+    if let Some(ms) = &setup.marker_set_file {
+        osim.update_marker_set(&read_marker_set(ms)?, ms)?;
+    }
+    Ok((model_path, osim))
+}
+
+/// The ModelScaler's step: the bodies scaled by `factors` (masses to the subject's), the
+/// muscles' lengths with them; writes the model before marker placement where markers are
+/// placed after (the ModelScaler's output_model_file) and the applied scale set. The muscles'
+/// length ratios.
+#[allow(clippy::too_many_arguments)]
+fn scale_bodies(
+    setup: &ScaleSetup,
+    s: &ModelScalerSetup,
+    placing: bool,
+    osim: &mut OsimModel,
+    factors: &scale::ScaleFactors,
+    generic: &Generic,
+    name: &str,
+    out: &Path,
+    notes: &mut Vec<String>,
+) -> Result<Vec<(String, f64)>> {
+    let before = scale::default_pose_lengths(osim)?;
+    scale::scale_model(
+        osim,
+        &factors.bodies,
+        s.preserve_mass_distribution,
+        setup.mass,
+    );
+    let ratios = scale::scale_muscle_lengths(osim, &before)?;
+    // the model before marker placement, where markers are placed after
+    if let (Some(f), true) = (&s.output_model_file, placing) {
+        let text = scaled_osim_text(
+            &generic.text,
+            &generic.path,
+            osim,
+            &factors.bodies,
+            &ratios,
+            name,
+            notes,
+        )?;
+        if let Some(text) = text {
+            let path = out.join(file_name(&Some(f.clone()), String::new()));
+            write_atomic(&path, text.as_bytes())
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+    }
+    let scale_file = out.join(file_name(
+        &s.output_scale_file,
+        format!("{name}_scaleSet_applied.xml"),
+    ));
+    write_atomic(
+        &scale_file,
+        scale::scale_set_xml(&factors.bodies).as_bytes(),
+    )
+    .with_context(|| format!("writing {}", scale_file.display()))?;
+    Ok(ratios)
+}
+
+/// The MarkerPlacer's step: the static pose over its time range of the static trial, the
+/// model's markers moved onto the data there.
+fn place_markers(
+    args: &ScaleArgs,
+    setup: &ScaleSetup,
+    p: &MarkerPlacerSetup,
+    osim: &mut OsimModel,
+    notes: &mut Vec<String>,
+) -> Result<StaticPose> {
+    if !p.tasks.iter().any(
+        |t| matches!(t, myoforce_osim::ik_setup::IkTask::Marker { weight, .. } if *weight > 0.0),
+    ) {
+        bail!(
+            "{}: the MarkerPlacer's IKTaskSet tracks no marker, so the static pose would stay the model's default pose and every marker would be moved onto the data from there; list the markers (IKMarkerTask, weight > 0) in the MarkerPlacer",
+            setup.source.display()
+        );
+    }
+    let path = args
+        .markers
+        .clone()
+        .or_else(|| p.marker_file.clone())
+        .context("marker placement needs the static trial: give --markers FILE.trc (or the MarkerPlacer's marker_file)")?;
+    let table = crate::ik::load_markers(&path, None)?;
+    let data = crate::ik::frames(&table);
+    let [t0, t1] = p
+        .time_range
+        .context("the MarkerPlacer's time_range is not given")?;
+    let (first, last) = (
+        table.times[0],
+        *table.times.last().unwrap_or(&table.times[0]),
+    );
+    let frames = frame_range(&table.times, t0.max(first), t1.min(last));
+    let scaled = engine(osim, false)?;
+    let coordinate_table = p
+        .coordinate_file
+        .as_ref()
+        .map(|f| myoforce_io::storage::Storage::read(f))
+        .transpose()?;
+    let coordinates = match (&coordinate_table, &p.coordinate_file) {
+        (Some(table), Some(path)) => Some(scale::PlacerCoordinates {
+            table,
+            path,
+            time: t0.max(first),
+        }),
+        _ => None,
+    };
+    let q = scale::place_markers(
+        osim,
+        &scaled,
+        &p.tasks,
+        &data,
+        frames,
+        &path,
+        coordinates.as_ref(),
+        notes,
+    )?;
+    Ok((scaled, q, table.times[0]))
+}
+
+/// The scaled model's output_model_file: the MarkerPlacer's (the ModelScaler's where no
+/// markers are placed).
+fn final_model_file(setup: &ScaleSetup) -> Option<PathBuf> {
+    setup
+        .placer
+        .as_ref()
+        .filter(|p| p.apply)
+        .map(|p| p.output_model_file.clone())
+        .unwrap_or_else(|| {
+            setup
+                .scaler
+                .as_ref()
+                .and_then(|s| s.output_model_file.clone())
+        })
+}
+
+/// Writes the scaled model in the TOML model format (`OUT/NAME_scaled.toml`, with its loads
+/// file beside it); its path.
+fn write_scaled_toml(osim: &OsimModel, out: &Path, name: &str) -> Result<PathBuf> {
+    let (builder, _) = myoforce_osim::convert(osim, &ConversionOptions::default())?;
+    let toml_path = out.join(format!("{name}_scaled.toml"));
+    let (text, files) = myoforce_io::model_toml::write_model_with_loads(
+        &builder,
+        &format!("{name}_scaled_loads.sto"),
+    );
+    write_atomic(&toml_path, text.as_bytes())
+        .with_context(|| format!("writing {}", toml_path.display()))?;
+    for (f, contents) in files {
+        write_atomic(&out.join(&f), contents.as_bytes())?;
+    }
+    Ok(toml_path)
+}
+
+/// Writes the static pose as a motion (the MarkerPlacer's output_motion_file).
+fn write_static_pose(
+    (m, q, t): StaticPose,
+    p: &MarkerPlacerSetup,
+    out: &Path,
+    name: &str,
+) -> Result<()> {
+    let results = myoforce_osim::ik::IkResults {
+        times: vec![t],
+        q,
+        squared_errors: Vec::new(),
+        marker_positions: Vec::new(),
+        observed_markers: Vec::new(),
+        solutions: Vec::new(),
+    };
+    let motion = out.join(file_name(
+        &p.output_motion_file,
+        format!("{name}_static_pose.mot"),
+    ));
+    write_atomic(
+        &motion,
+        myoforce_osim::ik::motion_table(&m, &results)
+            .to_text()
+            .as_bytes(),
+    )?;
     Ok(())
 }
 
