@@ -8,7 +8,7 @@ use myoforce_io::results::{self, FrameSummary, RecruitFrameSummary};
 use myoforce_io::storage::Storage;
 use myoforce_osim::ConversionReport;
 use myoforce_trial::batch::{batch_summary, run_batch_trial, write_batch_summary, TrialRecord};
-use myoforce_trial::manifest::{read_manifest, BatchTrial};
+use myoforce_trial::manifest::{parse_manifest, read_manifest, BatchTrial};
 use myoforce_trial::{
     run, Collected, ModelInput, ModelSource, MotionSource, ResultWriter, Tee, Trial, TrialError,
     TrialSpec,
@@ -18,6 +18,7 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 create_exception!(
@@ -442,6 +443,32 @@ fn record_json(r: &TrialRecord) -> PyResult<String> {
     serde_json::to_string(r).map_err(|e| MyoforceError::new_err(e.to_string()))
 }
 
+/// The manifest this process parsed last: its path, the results folder, its text and its
+/// trials. A Dask worker runs many trials of one manifest; each task reads the file and
+/// parses it again only where its text (or the path or folder) is not the one parsed last.
+type ParsedManifest = (PathBuf, PathBuf, String, Arc<Vec<BatchTrial>>);
+static LAST_MANIFEST: Mutex<Option<ParsedManifest>> = Mutex::new(None);
+
+/// [`read_manifest`], the parse reused while the manifest's text is the same.
+fn cached_manifest(manifest: &Path, out: &Path) -> Result<Arc<Vec<BatchTrial>>, TrialError> {
+    let text = std::fs::read_to_string(manifest)
+        .map_err(|e| TrialError::Manifest(format!("reading {}: {e}", manifest.display())))?;
+    let mut last = LAST_MANIFEST.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some((p, o, t, trials)) = last.as_ref() {
+        if p == manifest && o == out && *t == text {
+            return Ok(trials.clone());
+        }
+    }
+    let trials = Arc::new(parse_manifest(&text, manifest, out)?);
+    *last = Some((
+        manifest.to_path_buf(),
+        out.to_path_buf(),
+        text,
+        trials.clone(),
+    ));
+    Ok(trials)
+}
+
 /// Runs the trial `name` of a manifest as `myoforce batch` does (its old files removed, its
 /// files into OUT/NAME); its record as JSON (a failure is a record, not an exception).
 #[pyfunction]
@@ -453,7 +480,7 @@ fn run_manifest_trial(
 ) -> PyResult<String> {
     let record = py
         .detach(|| -> Result<TrialRecord, TrialError> {
-            let trials: Vec<BatchTrial> = read_manifest(&manifest, &out)?;
+            let trials = cached_manifest(&manifest, &out)?;
             let t = trials.iter().find(|t| t.name == name).ok_or_else(|| {
                 TrialError::Manifest(format!("{}: no trial named '{name}'", manifest.display()))
             })?;
