@@ -7,11 +7,11 @@
 
 use myoforce::model::Model;
 use myoforce_osim::ik::{self, MarkerFrames};
-use myoforce_osim::ik_setup::read_ik_setup;
+use myoforce_osim::ik_setup::{read_ik_setup, IkSetup};
 use myoforce_osim::markers::read_marker_set;
 use myoforce_osim::read_model;
 use myoforce_osim::scale::{self, frame_range};
-use myoforce_osim::scale_setup::read_scale_setup;
+use myoforce_osim::scale_setup::{read_scale_setup, ScaleSetup};
 use myoforce_osim::tree::OsimModel;
 use myoforce_osim::ConversionOptions;
 use nalgebra::Vector3;
@@ -61,11 +61,26 @@ fn scale_tool_matches_opensim() {
         positions: &positions,
     };
     let mut notes = Vec::new();
+    let factors = measurement_factors_match(&setup, &model, &osim, &data, &reference, &mut notes);
+    scaled_bodies_match(&setup, &factors, &mut osim, dir);
+    let (placed, at_their_pose) =
+        marker_placement_matches(&setup, &mut osim, &data, &static_trial, dir, &mut notes);
+    ik_on_the_scaled_models_matches(&p, dir, &placed, &at_their_pose, &osim);
+}
 
+/// Every measurement's scale factor against OpenSim's; the factors.
+fn measurement_factors_match(
+    setup: &ScaleSetup,
+    model: &Model,
+    osim: &OsimModel,
+    data: &MarkerFrames,
+    reference: &Path,
+    notes: &mut Vec<String>,
+) -> scale::ScaleFactors {
     // the measurements' factors
-    let factors = scale::scale_factors(&setup, &model, &osim, Some(&data), &mut notes).unwrap();
+    let factors = scale::scale_factors(setup, model, osim, Some(data), notes).unwrap();
     let theirs: std::collections::HashMap<String, f64> =
-        serde_json_lite(&std::fs::read_to_string(&reference).unwrap());
+        serde_json_lite(&std::fs::read_to_string(reference).unwrap());
     let mut worst_factor = 0.0f64;
     for (name, f) in &factors.measurements {
         let f = f.expect("every measurement is used");
@@ -82,11 +97,21 @@ fn scale_tool_matches_opensim() {
         1,
         factors.measurements.len(),
     );
+    factors
+}
 
+/// The masses, mass centres and joint frames of the model scaled by `factors` against those
+/// of OpenSim's scaled model (before marker placement); `osim` scaled.
+fn scaled_bodies_match(
+    setup: &ScaleSetup,
+    factors: &scale::ScaleFactors,
+    osim: &mut OsimModel,
+    dir: &Path,
+) {
     // the masses of OpenSim's scaled model (before marker placement)
     let scaler = setup.scaler.as_ref().unwrap();
     scale::scale_model(
-        &mut osim,
+        osim,
         &factors.bodies,
         scaler.preserve_mass_distribution,
         setup.mass,
@@ -131,41 +156,53 @@ fn scale_tool_matches_opensim() {
         1,
         scaled_only.bodies.len() + scaled_only.joints.len(),
     );
+}
 
+/// Marker placement against OpenSim's; OpenSim's placed model and ours with the markers placed
+/// at OpenSim's static pose (`osim`'s markers placed at ours).
+fn marker_placement_matches(
+    setup: &ScaleSetup,
+    osim: &mut OsimModel,
+    data: &MarkerFrames,
+    static_trial: &Path,
+    dir: &Path,
+    notes: &mut Vec<String>,
+) -> (OsimModel, OsimModel) {
+    let (names, times) = (data.names, data.times);
     // marker placement: our static pose's error is at most OpenSim's (OpenSim's assembly stops
     // at its accuracy, 3e-3 short of the minimum here: the poses differ by up to 4 degrees
     // and the markers placed from them by up to 1 cm); at OpenSim's pose the markers are
     // placed where OpenSim places them
     let placer = setup.placer.as_ref().unwrap();
-    let scaled_model = engine(&osim);
+    let scaled_model = engine(osim);
     let [t0, t1] = placer.time_range.unwrap();
-    let frames = frame_range(&times, t0.max(times[0]), t1.min(*times.last().unwrap()));
-    let mean = scale::mean_positions(&data, frames);
+    let frames = frame_range(times, t0.max(times[0]), t1.min(*times.last().unwrap()));
+    let mean = scale::mean_positions(data, frames);
     let (pose, ours_error) = scale::static_pose(
-        &osim,
+        osim,
         &scaled_model,
         &placer.tasks,
-        &names,
+        names,
         &mean,
-        &static_trial,
+        static_trial,
         None,
-        &mut notes,
+        notes,
     )
     .unwrap();
     let q_os = their_static_pose(&dir.join("static_pose.mot"), &scaled_model);
     let times0 = [0.0];
     let averaged = MarkerFrames {
-        names: &names,
+        names,
         times: &times0,
         positions: &mean,
     };
     let trial = ik::ik_trial(
         &scaled_model,
-        Some(&osim),
+        Some(osim),
         Some(&placer.tasks),
         &averaged,
         None,
-        &static_trial,
+        static_trial,
     )
     .unwrap();
     let mut solver = myoforce::ik::IkSolver::new(&scaled_model, trial.problem.clone()).unwrap();
@@ -180,8 +217,8 @@ fn scale_tool_matches_opensim() {
         "{ours_error} > {theirs_error}"
     );
     let mut at_their_pose = osim.clone();
-    scale::move_markers(&mut at_their_pose, &scaled_model, &q_os, &names, &mean);
-    scale::move_markers(&mut osim, &scaled_model, &pose, &names, &mean);
+    scale::move_markers(&mut at_their_pose, &scaled_model, &q_os, names, &mean);
+    scale::move_markers(osim, &scaled_model, &pose, names, &mean);
     let placed = read_model(&dir.join("scaled.osim")).unwrap();
     let mut worst_marker = 0.0f64;
     assert_eq!(placed.markers.len(), at_their_pose.markers.len());
@@ -204,8 +241,46 @@ fn scale_tool_matches_opensim() {
         1,
         placed.markers.len(),
     );
+    (placed, at_their_pose)
+}
 
-    // IK over the walk on both scaled models
+/// IK over the walk on a scaled model: its results, the engine model, the trial and the worst
+/// marker RMS over the frames (m).
+fn ik_walk(
+    o: &OsimModel,
+    ik_setup: &IkSetup,
+    walk_data: &MarkerFrames,
+    walk: &Path,
+) -> (ik::IkResults, Model, ik::IkTrial, f64) {
+    let m = engine(o);
+    let trial = ik::ik_trial(
+        &m,
+        Some(o),
+        Some(&ik_setup.tasks),
+        walk_data,
+        ik_setup.time_range,
+        walk,
+    )
+    .unwrap();
+    let r = ik::solve_trial(&m, &trial, walk_data, &mut |_, _| {}).unwrap();
+    let rms: f64 = r
+        .squared_errors
+        .chunks(trial.columns.len())
+        .map(|row| (row.iter().sum::<f64>() / row.len() as f64).sqrt())
+        .fold(0.0, f64::max);
+    (r, m, trial, rms)
+}
+
+/// IK over the walk on both scaled models: on ours with the markers placed at OpenSim's pose
+/// the coordinates of IK on OpenSim's scaled model; on OpenSim's, our error at most OpenSim's
+/// IK's at every frame.
+fn ik_on_the_scaled_models_matches(
+    p: &Path,
+    dir: &Path,
+    placed: &OsimModel,
+    at_their_pose: &OsimModel,
+    osim: &OsimModel,
+) {
     let ik_ref = dir.parent().unwrap().join("scaled_gait2392_walk1/ik.mot");
     let ik_setup = read_ik_setup(&p.join("subject01_Setup_IK.xml")).unwrap();
     let walk = p.join("subject01_walk1.trc");
@@ -215,28 +290,10 @@ fn scale_tool_matches_opensim() {
         times: &wt,
         positions: &wp,
     };
-    let run = |o: &OsimModel| {
-        let m = engine(o);
-        let trial = ik::ik_trial(
-            &m,
-            Some(o),
-            Some(&ik_setup.tasks),
-            &walk_data,
-            ik_setup.time_range,
-            &walk,
-        )
-        .unwrap();
-        let r = ik::solve_trial(&m, &trial, &walk_data, &mut |_, _| {}).unwrap();
-        let rms: f64 = r
-            .squared_errors
-            .chunks(trial.columns.len())
-            .map(|row| (row.iter().sum::<f64>() / row.len() as f64).sqrt())
-            .fold(0.0, f64::max);
-        (r, m, trial, rms)
-    };
-    let (theirs_ik, theirs_model, theirs_trial, theirs_rms) = run(&placed);
-    let (same_ik, _, _, _) = run(&at_their_pose);
-    let (ours_ik, _, _, ours_rms) = run(&osim);
+    let (theirs_ik, theirs_model, theirs_trial, theirs_rms) =
+        ik_walk(placed, &ik_setup, &walk_data, &walk);
+    let (same_ik, _, _, _) = ik_walk(at_their_pose, &ik_setup, &walk_data, &walk);
+    let (ours_ik, _, _, ours_rms) = ik_walk(osim, &ik_setup, &walk_data, &walk);
     // IK on our scaled model with the markers placed at OpenSim's static pose against IK on
     // OpenSim's scaled model: the same coordinates (measured: 1.8e-8 rad or m)
     let worst = same_ik
@@ -257,35 +314,13 @@ fn scale_tool_matches_opensim() {
     // frame, as on the published model
     let opensim_ik = myoforce_io::storage::Storage::read(&ik_ref).unwrap();
     assert_eq!(opensim_ik.times.len(), theirs_ik.times.len());
-    let mut solver =
-        myoforce::ik::IkSolver::new(&theirs_model, theirs_trial.problem.clone()).unwrap();
-    let mut observed = vec![None; theirs_trial.columns.len()];
-    let nc = theirs_model.coordinates.len();
-    let mut excess = f64::NEG_INFINITY;
-    for r in 0..theirs_ik.times.len() {
-        let q_os: Vec<f64> = theirs_model
-            .coordinates
-            .iter()
-            .map(|c| {
-                let v = opensim_ik.column(&c.name).unwrap()[r];
-                if c.kind == myoforce::model::CoordinateKind::Rotational {
-                    v.to_radians()
-                } else {
-                    v
-                }
-            })
-            .collect();
-        ik::observe(
-            &walk_data,
-            wn.len(),
-            theirs_trial.first_frame + r,
-            &theirs_trial.columns,
-            &mut observed,
-        );
-        let ours = solver.objective(&theirs_model, &observed, &theirs_ik.q[r * nc..(r + 1) * nc]);
-        let opensim = solver.objective(&theirs_model, &observed, &q_os);
-        excess = excess.max(ours - opensim);
-    }
+    let excess = error_excess_over_opensim(
+        &theirs_model,
+        &theirs_trial,
+        &theirs_ik,
+        &opensim_ik,
+        &walk_data,
+    );
     eprintln!(
         "IK on OpenSim's scaled model: our error exceeds OpenSim's by at most {excess:e} m^2"
     );
@@ -298,6 +333,46 @@ fn scale_tool_matches_opensim() {
         theirs_rms * 1e3
     );
     assert_eq!(ours_ik.times.len(), opensim_ik.times.len());
+}
+
+/// The largest excess over the frames of our IK's weighted squared error over that of
+/// OpenSim's IK (`opensim_ik`, degrees and m) on the same model (m^2).
+fn error_excess_over_opensim(
+    model: &Model,
+    trial: &ik::IkTrial,
+    ours: &ik::IkResults,
+    opensim_ik: &myoforce_io::storage::Storage,
+    walk_data: &MarkerFrames,
+) -> f64 {
+    let mut solver = myoforce::ik::IkSolver::new(model, trial.problem.clone()).unwrap();
+    let mut observed = vec![None; trial.columns.len()];
+    let nc = model.coordinates.len();
+    let mut excess = f64::NEG_INFINITY;
+    for r in 0..ours.times.len() {
+        let q_os: Vec<f64> = model
+            .coordinates
+            .iter()
+            .map(|c| {
+                let v = opensim_ik.column(&c.name).unwrap()[r];
+                if c.kind == myoforce::model::CoordinateKind::Rotational {
+                    v.to_radians()
+                } else {
+                    v
+                }
+            })
+            .collect();
+        ik::observe(
+            walk_data,
+            walk_data.names.len(),
+            trial.first_frame + r,
+            &trial.columns,
+            &mut observed,
+        );
+        let o = solver.objective(model, &observed, &ours.q[r * nc..(r + 1) * nc]);
+        let opensim = solver.objective(model, &observed, &q_os);
+        excess = excess.max(o - opensim);
+    }
+    excess
 }
 
 /// OpenSim's static pose (its MarkerPlacer's motion, rad and m) in the model's coordinates.
