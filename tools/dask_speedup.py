@@ -81,9 +81,14 @@ def masked(p: Path) -> bytes:
     )
 
 
+def nothing(k):
+    return k
+
+
 def timed_batch(manifest, out, n):
     """Runs the manifest on a LocalCluster of `n` single-threaded worker processes (started
-    beforehand); (seconds, summary, 1-minute load average before and after)."""
+    beforehand); (seconds, summary, 1-minute load average before and after, seconds of as many
+    empty tasks on the same cluster: Dask's own cost per task)."""
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
         client.wait_for_workers(n)
         load_before = os.getloadavg()[0]
@@ -91,7 +96,10 @@ def timed_batch(manifest, out, n):
         summary = run_manifest(client, manifest, out)
         seconds = time.perf_counter() - start
         load_after = os.getloadavg()[0]
-    return seconds, summary, load_before, load_after
+        start = time.perf_counter()
+        client.gather([client.submit(nothing, k, pure=False) for k in range(summary["n_trials"])])
+        empty = time.perf_counter() - start
+    return seconds, summary, load_before, load_after, empty
 
 
 def main():
@@ -116,10 +124,12 @@ def main():
     for run in range(1, args.runs + 1):
         times = {}
         for n in (1, 2):
-            times[n], summary, before, after = timed_batch(manifest, work / f"dask{n}", n)
+            times[n], summary, before, after, empty = timed_batch(manifest, work / f"dask{n}", n)
+            trial_s = sum(t["seconds"] for t in summary["trials"])
             print(
                 f"run {run}, {n} worker(s): {times[n]:6.2f} s for {summary['n_trials']} trials "
-                f"({summary['n_ok']} ok); load average before {before:.2f}, after {after:.2f} (1-minute)",
+                f"({summary['n_ok']} ok; the trials' own seconds sum to {trial_s:.2f}; as many "
+                f"empty tasks {empty:.2f} s); load average before {before:.2f}, after {after:.2f} (1-minute)",
                 flush=True,
             )
         ratios.append(times[1] / times[2])

@@ -436,8 +436,46 @@ fn check(case: &Case) {
     let states = Storage::read(&states_path).unwrap_or_else(|e| panic!("{e}"));
     let series = coordinates(&model, &states, &states_path);
     let std = Storage::read(&dir.join(case.standard)).unwrap_or_else(|e| panic!("{e}"));
+    check_standard_columns(case, &std);
 
-    // Every standard column is one of the setup's reactions: nothing goes unchecked.
+    // 1. The pipeline: coordinates only, quintic-spline derivatives (the defaults).
+    let d = drivers::prepare(&model, &series, &DriverOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let ours = inverse_dynamics(&model, &d);
+    print_spline_speeds(&model, &states, &d);
+    let pipeline = pipeline_report(case, &model, &std, &ours);
+    let n = ours.times.len();
+
+    // 2. The engine at every frame, with forward-dynamics accelerations as OpenSim's.
+    let fd = forward_dynamics_drivers(case, &model, &states, &d);
+    let ours_fd = inverse_dynamics(&model, &fd);
+    let residual = ours_fd
+        .generalized_forces
+        .iter()
+        .fold(0.0f64, |a, x| a.max(x.abs()));
+    assert!(
+        residual < 1e-9,
+        "forward-dynamics accelerations leave generalized forces of {residual:e}"
+    );
+    let (engine, _) = compare(case, &model, &std, &ours_fd, 0);
+    print_report(
+        &format!(
+            "{} vs {} (forward-dynamics accelerations, u from the {}, all {} frames)",
+            model.name,
+            case.standard,
+            match case.speeds {
+                Speeds::StatesFile => "states file",
+                Speeds::Spline => "spline",
+            },
+            n
+        ),
+        &engine,
+    );
+    check_bounds(case, &model, &std, &pipeline, &engine, n);
+}
+
+/// Every standard column is one of the setup's reactions: nothing goes unchecked.
+fn check_standard_columns(case: &Case, std: &Storage) {
     let mut want: Vec<String> = case
         .reactions
         .iter()
@@ -451,13 +489,10 @@ fn check(case: &Case) {
     let mut got = std.labels.clone();
     got.sort();
     assert_eq!(got, want, "{}: the standard's columns", case.standard);
+}
 
-    // 1. The pipeline: coordinates only, quintic-spline derivatives (the defaults).
-    let d = drivers::prepare(&model, &series, &DriverOptions::default())
-        .unwrap_or_else(|e| panic!("{e}"));
-    let ours = inverse_dynamics(&model, &d);
-
-    // Diagnostic: the spline's speeds against the speeds the forward simulation integrated.
+/// Diagnostic: the spline's speeds against the speeds the forward simulation integrated.
+fn print_spline_speeds(model: &Model, states: &Storage, d: &Drivers) {
     let nc = model.coordinates.len();
     for (c, coord) in model.coordinates.iter().enumerate() {
         let u = states
@@ -486,8 +521,12 @@ fn check(case: &Case) {
             at
         );
     }
+}
 
-    let (pipeline, per_frame) = compare(case, &model, &std, &ours, END_FRAMES);
+/// The pipeline's comparison with the standard (end frames left out), printed with the worst
+/// column per frame near the ends and the worst frame between them.
+fn pipeline_report(case: &Case, model: &Model, std: &Storage, ours: &Ours) -> Report {
+    let (pipeline, per_frame) = compare(case, model, std, ours, END_FRAMES);
     let n = per_frame.len();
     let show: Vec<String> = per_frame
         .iter()
@@ -518,8 +557,13 @@ fn check(case: &Case) {
         ),
         &pipeline,
     );
+    pipeline
+}
 
-    // 2. The engine at every frame, with forward-dynamics accelerations as OpenSim's.
+/// The drivers with OpenSim's kind of accelerations: q_dd from forward dynamics, u from the
+/// states file where the case says so.
+fn forward_dynamics_drivers(case: &Case, model: &Model, states: &Storage, d: &Drivers) -> Drivers {
+    let nc = model.coordinates.len();
     let mut fd = d.clone();
     if let Speeds::StatesFile = case.speeds {
         for (c, coord) in model.coordinates.iter().enumerate() {
@@ -534,31 +578,20 @@ fn check(case: &Case) {
             }
         }
     }
-    fd.qdd = forward_dynamics_accelerations(&model, &fd);
-    let ours_fd = inverse_dynamics(&model, &fd);
-    let residual = ours_fd
-        .generalized_forces
-        .iter()
-        .fold(0.0f64, |a, x| a.max(x.abs()));
-    assert!(
-        residual < 1e-9,
-        "forward-dynamics accelerations leave generalized forces of {residual:e}"
-    );
-    let (engine, _) = compare(case, &model, &std, &ours_fd, 0);
-    print_report(
-        &format!(
-            "{} vs {} (forward-dynamics accelerations, u from the {}, all {} frames)",
-            model.name,
-            case.standard,
-            match case.speeds {
-                Speeds::StatesFile => "states file",
-                Speeds::Spline => "spline",
-            },
-            n
-        ),
-        &engine,
-    );
+    fd.qdd = forward_dynamics_accelerations(model, &fd);
+    fd
+}
 
+/// The frames of ours against the standard's, and both comparisons within their bounds (each
+/// recorded with its frames and columns).
+fn check_bounds(
+    case: &Case,
+    model: &Model,
+    std: &Storage,
+    pipeline: &Report,
+    engine: &Report,
+    n: usize,
+) {
     // every frame of ours is a time of the standard (which repeats its last state, as the
     // states files do) and every time of the standard a frame of ours (`compare`)
     let distinct = 1 + std
@@ -572,13 +605,13 @@ fn check(case: &Case) {
     for (what, report, frames, bound) in [
         (
             "pipeline, end frames left out",
-            &pipeline,
+            pipeline,
             n - 2 * END_FRAMES,
             case.pipeline_bound,
         ),
         (
             "forward-dynamics accelerations",
-            &engine,
+            engine,
             n,
             case.engine_bound,
         ),
@@ -592,9 +625,9 @@ fn check(case: &Case) {
             report.len(),
         );
     }
-    let mut bad = failures(&pipeline, case.pipeline_bound);
+    let mut bad = failures(pipeline, case.pipeline_bound);
     bad.extend(
-        failures(&engine, case.engine_bound)
+        failures(engine, case.engine_bound)
             .into_iter()
             .map(|s| format!("{s} (FD)")),
     );

@@ -6,7 +6,8 @@
 //! OpenSim's results is a frame of ours; the bounds below, with the agreement measured, are
 //! about 10x above it or, where that would be looser, the bound held before.
 
-use myoforce::analysis::recruitment::{self, Shift, Status};
+use myoforce::analysis::recruitment::{self, RecruitmentResults, Shift, Status};
+use myoforce::model::Model;
 use myoforce::recruit::RecruitSettings;
 use myoforce::Workspace;
 use myoforce_io::storage::Storage;
@@ -31,6 +32,14 @@ const RESIDUAL_MOMENT: f64 = 1.0;
 /// trial's peak |F|: measured hip_r 6.75e-3, knee_r 2.90e-3, ankle_r 2.17e-3 (held to 2 %,
 /// 3x-9x, not looser than before).
 const REACTION: f64 = 0.02;
+/// Our frame at OpenSim's time `t`.
+fn frame_of(times: &[f64], t: f64) -> usize {
+    times
+        .iter()
+        .position(|&x| (x - t).abs() < SAME_TIME)
+        .unwrap_or_else(|| panic!("no frame at OpenSim's t = {t}"))
+}
+
 #[test]
 fn gait2392_static_optimization_and_joint_reactions_match_opensim() {
     let Some((root, refs)) =
@@ -52,28 +61,34 @@ fn gait2392_static_optimization_and_joint_reactions_match_opensim() {
     for f in &res.frames {
         assert_eq!(f.status, Status::Solved, "t = {}: {:?}", f.time, f.reason);
     }
-    let frame_of = |t: f64| {
-        d.times
-            .iter()
-            .position(|&x| (x - t).abs() < SAME_TIME)
-            .unwrap_or_else(|| panic!("no frame at OpenSim's t = {t}"))
-    };
-
-    // activations
     let act = Storage::read(&refs.join("gait2392_SO_StaticOptimization_activation.sto")).unwrap();
     assert_eq!(act.times.len(), d.times.len(), "frames");
-    let frames = act.times.len();
-    let na = model.n_actuators();
-    let names: Vec<&str> = model
+    activations_match(&model, &res, &d.times, &act);
+    residuals_match(&model, &res, &d.times, &act);
+    let jr = Storage::read(&refs.join("gait2392_JR_JointReaction_ReactionLoads.sto")).unwrap();
+    assert_eq!(jr.times.len(), d.times.len(), "frames");
+    reactions_match(&model, &res, &d.times, &jr);
+}
+
+/// The muscles' and then the reserves' names, in the order of the actuators.
+fn actuator_names(model: &Model) -> Vec<&str> {
+    model
         .muscles
         .iter()
         .map(|m| m.name.as_str())
         .chain(model.reserves.iter().map(|r| r.name.as_str()))
-        .collect();
+        .collect()
+}
+
+/// Muscle activations against OpenSim's (`act`): the largest and the median difference.
+fn activations_match(model: &Model, res: &RecruitmentResults, times: &[f64], act: &Storage) {
+    let frames = act.times.len();
+    let na = model.n_actuators();
+    let names = actuator_names(model);
     let mut all = Vec::new();
     let mut worst = (0.0, "", 0.0);
     for (r, &t) in act.times.iter().enumerate() {
-        let k = frame_of(t);
+        let k = frame_of(times, t);
         // muscles: activations in [0.01, 1]; the residuals' controls (optimal force 1 N, N m)
         // are forces of a few newtons, at the level of OpenSim's optimizer tolerance: held
         // below to their own bounds
@@ -114,17 +129,25 @@ fn gait2392_static_optimization_and_joint_reactions_match_opensim() {
         frames,
         nm,
     );
-    // the residuals: forces (FX, FY, FZ) in N, moments (MX, MY, MZ) in N m
+}
+
+/// The weak pelvis residuals against OpenSim's: forces (FX, FY, FZ) in N, moments (MX, MY,
+/// MZ) in N m.
+fn residuals_match(model: &Model, res: &RecruitmentResults, times: &[f64], act: &Storage) {
+    let frames = act.times.len();
+    let na = model.n_actuators();
+    let nm = model.muscles.len();
+    let names = actuator_names(model);
     let (mut forces, mut moments) = ((0.0f64, 0), (0.0f64, 0));
     for (a, name) in names.iter().enumerate().skip(nm) {
         let theirs = act
             .column(name)
             .unwrap_or_else(|| panic!("no column {name}"));
         let peak = theirs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let worst = common::worst_of(
-            (0..frames)
-                .map(|r| (res.activations[frame_of(act.times[r]) * na + a] - theirs[r]).abs()),
-        );
+        let worst =
+            common::worst_of((0..frames).map(|r| {
+                (res.activations[frame_of(times, act.times[r]) * na + a] - theirs[r]).abs()
+            }));
         println!(
             "residual {name}: peak {peak:.2}, worst |diff| {worst:.3} ({:.2} % of peak)",
             100.0 * worst / peak
@@ -155,10 +178,11 @@ fn gait2392_static_optimization_and_joint_reactions_match_opensim() {
         frames,
         moments.1,
     );
+}
 
-    // joint reactions on the child in ground, relative to the trial's peak
-    let jr = Storage::read(&refs.join("gait2392_JR_JointReaction_ReactionLoads.sto")).unwrap();
-    assert_eq!(jr.times.len(), d.times.len(), "frames");
+/// Joint reactions on the child in ground against OpenSim's (`jr`), relative to the trial's
+/// peak.
+fn reactions_match(model: &Model, res: &RecruitmentResults, times: &[f64], jr: &Storage) {
     let nj = model.joints.len();
     for (joint, child) in [
         ("hip_r", "femur_r"),
@@ -178,7 +202,7 @@ fn gait2392_static_optimization_and_joint_reactions_match_opensim() {
             .fold(0.0, f64::max);
         let mut worst = 0.0f64;
         for (r, &t) in jr.times.iter().enumerate() {
-            let f = res.joint_loads[frame_of(t) * nj + k].force_in_ground;
+            let f = res.joint_loads[frame_of(times, t) * nj + k].force_in_ground;
             let e = ((f.x - cols[0][r]).powi(2)
                 + (f.y - cols[1][r]).powi(2)
                 + (f.z - cols[2][r]).powi(2))
