@@ -1,7 +1,8 @@
 //! An InverseKinematicsTool run as OpenSim does it: the setup's tasks matched to the model's
 //! markers and coordinates and to the marker file's columns, the frames of the time range,
 //! the first frame from the model's default pose, then every frame warm-started from the one
-//! before ([`myoforce::ik`]); the results as OpenSim's files.
+//! before ([`myoforce::ik`]; from the third frame on, from the line through the two before);
+//! the results as OpenSim's files.
 
 use crate::ik_setup::{CoordinateValue, IkTask};
 use crate::tree::OsimModel;
@@ -330,6 +331,9 @@ pub fn solve_trial(
     for (done, f) in frames.enumerate() {
         set_file_targets(&mut solver, trial, data.times[f])?;
         observe(data, width, f, &trial.columns, &mut observed);
+        if done >= 2 {
+            extrapolate(&out.q, &out.times, data.times[f], &mut q);
+        }
         let solution = solver.solve(model, &observed, &mut q);
         solver.marker_errors(model, &observed, &q, &mut squared, &mut positions);
         out.times.push(data.times[f]);
@@ -342,6 +346,23 @@ pub fn solve_trial(
         progress(done + 1, total);
     }
     Ok(out)
+}
+
+/// The start of a frame from the two frames solved before it (`q` holds the last one's
+/// solution; `solved` and `times` every solved frame's coordinates and time): the line
+/// through them at time `t`, a warm start nearer the solution than the last frame's.
+fn extrapolate(solved: &[f64], times: &[f64], t: f64, q: &mut [f64]) {
+    let nc = q.len();
+    let n = times.len();
+    let (t1, t2) = (times[n - 2], times[n - 1]);
+    if t2 <= t1 || nc == 0 {
+        return;
+    }
+    let ratio = (t - t2) / (t2 - t1);
+    let before = &solved[(n - 2) * nc..(n - 1) * nc];
+    for (v, b) in q.iter_mut().zip(before) {
+        *v += ratio * (*v - b);
+    }
 }
 
 /// The observations of frame `f` for the marker tasks' columns (`None`: a gap).

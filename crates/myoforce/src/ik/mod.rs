@@ -10,15 +10,16 @@
 //! where no marker is observed). Locked coordinates are held at
 //! their values, clamped coordinates kept in their ranges and coupled coordinates following
 //! their couplers (q_d = f(q_i), enforced exactly). The solver is Levenberg-Marquardt on the
-//! residuals r = [sqrt(w_i) (x_i - o_i); sqrt(w_c) (q_c - t_c)] with the analytic Jacobian of
-//! [`pose::Poses`]; bounds are kept by projection, with the variables at an active bound
+//! residuals r = [sqrt(w_i) (x_i - o_i); sqrt(w_c) (q_c - t_c)] with J^T J and J^T r of the
+//! analytic Jacobian of [`pose::Poses`], accumulated over the bodies' subtrees without forming
+//! J (each marker moves only with the coordinates of its chain); bounds are kept by projection, with the variables at an active bound
 //! held out of the step. Each frame starts from the previous frame's solution (the first
 //! from the caller's pose, e.g. the model's default pose).
 
 pub mod pose;
 
 use crate::model::Model;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use pose::Poses;
 
 /// A marker to fit: the model's marker index and its weight.
@@ -90,6 +91,8 @@ pub enum IkError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameSolution {
     pub iterations: usize,
+    /// evaluations of F (each with J^T J and J^T r), the rejected steps' among them
+    pub evaluations: usize,
     /// F(q) at the solution (m^2 for markers, plus the coordinate tasks' terms)
     pub weighted_squared_error: f64,
     /// stopped by the tolerances (not by the iteration limit)
@@ -105,13 +108,27 @@ pub struct IkSolver {
     /// per coordinate: its variable
     variable_of: Vec<Option<usize>>,
     poses: Poses,
-    /// residuals, then the Jacobian (column-major, rows x variables)
-    residual: Vec<f64>,
-    jacobian: Vec<f64>,
+    /// the coordinates that move with a variable (free, or coupled to a free one)
+    moving: Vec<usize>,
+    /// per moving coordinate (in `moving`'s order): the coordinates on its chain whose
+    /// columns pair with its own in J^T J, `chain_pairs[chain_start[i]..chain_start[i + 1]]`
+    chain_pairs: Vec<usize>,
+    chain_start: Vec<usize>,
+    /// per coordinate: its variable and d q_c / d q_v at the evaluated q
+    slope: Vec<Option<(usize, f64)>>,
+    /// per coordinate: its column (angular, linear) as the velocity of a point at the
+    /// reference point, in ground
+    column: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// per body: its markers' moments, then its subtree's
+    moments: Vec<MarkerMoments>,
+    /// J^T J and J^T r at the current q (row-major over the variables), and at the last
+    /// evaluated q
     hessian: Vec<f64>,
+    gradient: Vec<f64>,
+    hessian_next: Vec<f64>,
+    gradient_next: Vec<f64>,
     /// the damped matrix and its Cholesky factor
     factor: Vec<f64>,
-    gradient: Vec<f64>,
     step: Vec<f64>,
     active: Vec<bool>,
     q_trial: Vec<f64>,
@@ -168,19 +185,26 @@ impl IkSolver {
                 variables.push(c);
             }
         }
-        let rows = 3 * problem.markers.len() + problem.coordinate_tasks.len();
+        let poses = Poses::new(model);
+        let (moving, chain_pairs, chain_start) = chain_pairs(model, &poses, &variable_of);
         let nv = variables.len();
         Ok(IkSolver {
             observed: vec![Vector3::zeros(); problem.markers.len()],
             problem,
             variables,
             variable_of,
-            poses: Poses::new(model),
-            residual: vec![0.0; rows],
-            jacobian: vec![0.0; rows * nv],
+            poses,
+            moving,
+            chain_pairs,
+            chain_start,
+            slope: vec![None; n],
+            column: vec![(Vector3::zeros(), Vector3::zeros()); n],
+            moments: vec![MarkerMoments::zero(); model.bodies.len()],
             hessian: vec![0.0; nv * nv],
-            factor: vec![0.0; nv * nv],
             gradient: vec![0.0; nv],
+            hessian_next: vec![0.0; nv * nv],
+            gradient_next: vec![0.0; nv],
+            factor: vec![0.0; nv * nv],
             step: vec![0.0; nv],
             active: vec![false; nv],
             q_trial: vec![0.0; n],
@@ -237,12 +261,13 @@ impl IkSolver {
         self.constrain(model, q);
         let nv = self.variables.len();
         let mut f = self.evaluate(model, q, true);
+        self.take_next();
+        let mut evaluations = 1;
         let mut mu = 1e-6;
         let mut iterations = 0;
         let mut converged = false;
         while iterations < self.problem.options.max_iterations {
             iterations += 1;
-            self.normal_equations();
             // variables at a bound that the descent direction would push out are held
             for v in 0..nv {
                 let c = self.variables[v];
@@ -277,15 +302,17 @@ impl IkSolver {
                 for k in &model.couplers {
                     self.q_trial[k.dependent] = k.function.value(self.q_trial[k.independent]);
                 }
-                // the trial's residuals and Jacobian overwrite the current ones: H and g of
-                // this iteration stay for a retry with more damping, and an accepted step
-                // needs no second evaluation
+                // the trial's J^T J and J^T r go to the next buffers: H and g of this
+                // iteration stay for a retry with more damping, and an accepted step needs no
+                // second evaluation
                 let trial = std::mem::take(&mut self.q_trial);
                 let f_new = self.evaluate(model, &trial, true);
+                evaluations += 1;
                 self.q_trial = trial;
                 if f_new <= f {
                     let decrease = f - f_new;
                     q.copy_from_slice(&self.q_trial);
+                    self.take_next();
                     f = f_new;
                     mu = (mu / 3.0).max(1e-12);
                     accepted = true;
@@ -294,6 +321,12 @@ impl IkSolver {
                     {
                         converged = true;
                     }
+                } else if largest <= self.problem.options.step_tolerance
+                    || f_new - f <= self.problem.options.relative_decrease * f
+                {
+                    // a step that changes F by less than the tolerances (its increase is
+                    // rounding): more damping only shortens it, so q is converged as it is
+                    break;
                 } else {
                     mu *= 4.0;
                     if mu > 1e12 {
@@ -312,17 +345,37 @@ impl IkSolver {
         }
         FrameSolution {
             iterations,
+            evaluations,
             weighted_squared_error: f,
             converged,
         }
     }
 
-    /// Residuals (and, with `jacobian`, their Jacobian) at `q`; returns F = |r|^2.
-    fn evaluate(&mut self, model: &Model, q: &[f64], jacobian: bool) -> f64 {
+    /// The last evaluation's J^T J and J^T r become the current ones.
+    fn take_next(&mut self) {
+        std::mem::swap(&mut self.hessian, &mut self.hessian_next);
+        std::mem::swap(&mut self.gradient, &mut self.gradient_next);
+    }
+
+    /// F = |r|^2 at `q`; with `derivatives`, J^T J and J^T r into the next buffers.
+    ///
+    /// J is never formed. A marker at x (relative to a reference point) moves with
+    /// coordinate j as d x / d q_j = u_j + w_j x x, where (w_j, u_j) is j's column as the
+    /// velocity of the point at the reference point. Summed over the markers a coordinate
+    /// moves (its body's subtree), with weights w_i, J^T J and J^T r need only the subtree's
+    /// moments: (J^T J)_jk = u_j . l_k + w_j . a_k with l_k = m0 u_k + w_k x m1 and
+    /// a_k = m1 x u_k + (tr(M2) - M2) w_k (m0 = sum w_i, m1 = sum w_i x_i,
+    /// M2 = sum w_i x_i x_i^T), and (J^T r)_k = u_k . f + w_k . n (f = sum w_i r_i,
+    /// n = sum w_i x_i x r_i): the composite-rigid-body algorithm's mass matrix, each marker a
+    /// point of mass w_i, and its generalised force, in O(bodies + coordinate pairs).
+    fn evaluate(&mut self, model: &Model, q: &[f64], derivatives: bool) -> f64 {
         self.poses.update(model, q);
-        let rows = self.residual.len();
-        if jacobian {
-            self.jacobian.fill(0.0);
+        let reference = model
+            .joints
+            .first()
+            .map_or(Vector3::zeros(), |j| self.poses.origin_in_ground[j.child]);
+        if derivatives {
+            self.moments.fill(MarkerMoments::zero());
         }
         let mut f = 0.0;
         // the observed markers' total weight W (1 where none is observed)
@@ -330,58 +383,85 @@ impl IkSolver {
         for (i, t) in self.problem.markers.iter().enumerate() {
             let m = &model.markers[t.marker];
             let o = self.observed[i];
-            let r = &mut self.residual[3 * i..3 * i + 3];
             if !o.x.is_finite() {
-                r.fill(0.0);
                 continue;
             }
             observed_weight += t.weight;
-            let sw = t.weight.sqrt();
             let x = self.poses.point_in_ground(m.body, &m.location_in_body);
-            for a in 0..3 {
-                r[a] = sw * (x[a] - o[a]);
-                f += r[a] * r[a];
-            }
-            if jacobian {
-                let (jac, variable_of) = (&mut self.jacobian, &self.variable_of);
-                self.poses.point_jacobian(model, m.body, &x, |c, dp| {
-                    add_column(model, variable_of, q, c, sw, &dp, rows, 3 * i, jac);
-                });
+            let r = x - o;
+            f += t.weight * r.norm_squared();
+            if let (true, Some(b)) = (derivatives, m.body) {
+                self.moments[b].add_marker(t.weight, &(x - reference), &r);
             }
         }
-        let base = 3 * self.problem.markers.len();
         let task_scale = if observed_weight > 0.0 {
             observed_weight
         } else {
             1.0
         };
-        for (k, t) in self.problem.coordinate_tasks.iter().enumerate() {
-            let sw = (t.weight * task_scale).sqrt();
-            let r = sw * (q[t.coordinate] - t.value);
-            self.residual[base + k] = r;
-            f += r * r;
-            if jacobian {
-                // J[row, v] += sw d q_c / d q_v
-                if let Some((v, dq)) = variable_slope(model, &self.variable_of, q, t.coordinate) {
-                    self.jacobian[v * rows + base + k] += sw * dq;
-                }
-            }
+        for t in &self.problem.coordinate_tasks {
+            let r = q[t.coordinate] - t.value;
+            f += t.weight * task_scale * r * r;
+        }
+        if derivatives {
+            self.normal_equations(model, q, &reference, task_scale);
         }
         f
     }
 
-    /// H = J^T J, g = J^T r.
-    fn normal_equations(&mut self) {
-        let rows = self.residual.len();
+    /// J^T J and J^T r from the bodies' marker moments (see [`Self::evaluate`]) and the
+    /// coordinate tasks, into the next buffers.
+    fn normal_equations(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        reference: &Vector3<f64>,
+        task_scale: f64,
+    ) {
+        // the subtrees' moments, leaves first (a joint's parent comes before it)
+        for j in model.joints.iter().rev() {
+            if let Some(p) = j.parent {
+                let child = self.moments[j.child];
+                self.moments[p].add(&child);
+            }
+        }
+        for &c in &self.moving {
+            self.slope[c] = variable_slope(model, &self.variable_of, q, c);
+            let k = self.poses.joint_of(c);
+            let (w, v) = self.poses.column_in_ground[c];
+            let o = self.poses.joint_origin_in_ground[k] - reference;
+            self.column[c] = (w, v - w.cross(&o));
+        }
         let nv = self.variables.len();
-        for a in 0..nv {
-            let ja = &self.jacobian[a * rows..(a + 1) * rows];
-            self.gradient[a] = crate::dense::dot(ja, &self.residual);
-            for b in 0..=a {
-                let jb = &self.jacobian[b * rows..(b + 1) * rows];
-                let h = crate::dense::dot(ja, jb);
-                self.hessian[a * nv + b] = h;
-                self.hessian[b * nv + a] = h;
+        let (h, g) = (&mut self.hessian_next, &mut self.gradient_next);
+        h.fill(0.0);
+        g.fill(0.0);
+        for (i, &c) in self.moving.iter().enumerate() {
+            let Some((vc, sc)) = self.slope[c] else {
+                continue;
+            };
+            let mo = &self.moments[model.joints[self.poses.joint_of(c)].child];
+            let (w, u) = &self.column[c];
+            let lin = u * mo.weight + w.cross(&mo.first);
+            let ang = mo.first.cross(u) + w * mo.second.trace() - mo.second * w;
+            g[vc] += sc * (u.dot(&mo.force) + w.dot(&mo.moment));
+            for &d in &self.chain_pairs[self.chain_start[i]..self.chain_start[i + 1]] {
+                let Some((vd, sd)) = self.slope[d] else {
+                    continue;
+                };
+                let (wd, ud) = &self.column[d];
+                let value = sc * sd * (ud.dot(&lin) + wd.dot(&ang));
+                h[vd * nv + vc] += value;
+                if d != c {
+                    h[vc * nv + vd] += value;
+                }
+            }
+        }
+        for t in &self.problem.coordinate_tasks {
+            if let Some((v, s)) = variable_slope(model, &self.variable_of, q, t.coordinate) {
+                let weight = t.weight * task_scale;
+                h[v * nv + v] += weight * s * s;
+                g[v] += weight * s * (q[t.coordinate] - t.value);
             }
         }
     }
@@ -396,19 +476,16 @@ impl IkSolver {
             .fold(0.0f64, f64::max)
             .max(1e-300);
         let l = &mut self.factor;
+        l.copy_from_slice(&self.hessian);
         for a in 0..nv {
-            for b in 0..nv {
-                l[a * nv + b] = if self.active[a] || self.active[b] {
-                    if a == b {
-                        1.0
-                    } else {
-                        0.0
-                    }
-                } else {
-                    self.hessian[a * nv + b]
-                };
-            }
-            if !self.active[a] {
+            if self.active[a] {
+                // held: its row and column out of the system, x_a = 0
+                for b in 0..nv {
+                    l[a * nv + b] = 0.0;
+                    l[b * nv + a] = 0.0;
+                }
+                l[a * nv + a] = 1.0;
+            } else {
                 l[a * nv + a] += mu * (self.hessian[a * nv + a] + 1e-9 * scale);
             }
         }
@@ -463,8 +540,7 @@ impl IkSolver {
     ) -> Vec<f64> {
         self.objective(model, observed, q);
         self.evaluate(model, q, true);
-        self.normal_equations();
-        self.hessian.clone()
+        self.hessian_next.clone()
     }
 }
 
@@ -486,56 +562,109 @@ fn variable_slope(
     }
 }
 
-/// J[row.., v] += sw dp for the variable that moves coordinate `c` (through its coupler's
-/// slope if `c` is dependent; nothing if it is locked).
-#[allow(clippy::too_many_arguments)]
-fn add_column(
+/// The coordinates that move with a variable, and per such coordinate c the coordinates d
+/// whose columns pair with c's in J^T J: those of the joints from c's joint up to the root
+/// (of c's own joint, those up to c in the joint's order), every marker moved by c being
+/// moved by d. Returns (moving, pairs, the start of each coordinate's pairs and the end).
+fn chain_pairs(
     model: &Model,
+    poses: &Poses,
     variable_of: &[Option<usize>],
-    q: &[f64],
-    c: usize,
-    sw: f64,
-    dp: &Vector3<f64>,
-    rows: usize,
-    row: usize,
-    jac: &mut [f64],
-) {
-    let Some((v, dq)) = variable_slope(model, variable_of, q, c) else {
-        return;
+) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    let moves = |c: usize| match variable_of[c] {
+        Some(_) => true,
+        None => model
+            .coupler_of(c)
+            .is_some_and(|k| variable_of[k.independent].is_some()),
     };
-    let factor = sw * dq;
-    for a in 0..3 {
-        jac[v * rows + row + a] += factor * dp[a];
+    let moving: Vec<usize> = (0..model.coordinates.len()).filter(|&c| moves(c)).collect();
+    let mut pairs = Vec::new();
+    let mut start = vec![0];
+    for &c in &moving {
+        let k = poses.joint_of(c);
+        for &joint in &poses.chain[model.joints[k].child] {
+            for &d in &model.joints[joint].coordinates {
+                if joint == k && d == c {
+                    pairs.push(d);
+                    break;
+                }
+                if moves(d) {
+                    pairs.push(d);
+                }
+            }
+        }
+        start.push(pairs.len());
+    }
+    (moving, pairs, start)
+}
+
+/// Per body: the observed markers' weights w_i, their positions x_i (relative to the
+/// reference point) and residuals r_i, as the sums J^T J and J^T r need.
+#[derive(Debug, Clone, Copy)]
+struct MarkerMoments {
+    /// sum w_i
+    weight: f64,
+    /// sum w_i x_i
+    first: Vector3<f64>,
+    /// sum w_i x_i x_i^T
+    second: Matrix3<f64>,
+    /// sum w_i r_i
+    force: Vector3<f64>,
+    /// sum w_i x_i x r_i
+    moment: Vector3<f64>,
+}
+
+impl MarkerMoments {
+    fn zero() -> Self {
+        MarkerMoments {
+            weight: 0.0,
+            first: Vector3::zeros(),
+            second: Matrix3::zeros(),
+            force: Vector3::zeros(),
+            moment: Vector3::zeros(),
+        }
+    }
+
+    fn add_marker(&mut self, w: f64, x: &Vector3<f64>, r: &Vector3<f64>) {
+        self.weight += w;
+        self.first += x * w;
+        self.second += x * (x.transpose() * w);
+        self.force += r * w;
+        self.moment += x.cross(r) * w;
+    }
+
+    fn add(&mut self, o: &Self) {
+        self.weight += o.weight;
+        self.first += o.first;
+        self.second += o.second;
+        self.force += o.force;
+        self.moment += o.moment;
     }
 }
 
 /// Solves L L^T x = -g for the n x n symmetric positive definite `a` (row-major, factored in
-/// place); entries of `held` get x = 0. False if a pivot is not positive.
+/// place, row by row from the dot products of the rows before); entries of `held` get x = 0.
+/// False if a pivot is not positive.
 fn cholesky_solve(a: &mut [f64], n: usize, g: &[f64], held: &[bool], x: &mut [f64]) -> bool {
+    use crate::dense::dot;
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
+        let (done, rest) = a.split_at_mut((j + 1) * n);
+        let row_j = &mut done[j * n..];
+        let d = row_j[j] - dot(&row_j[..j], &row_j[..j]);
         if d <= 0.0 || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
+        row_j[j] = d;
+        let row_j = &row_j[..j];
+        for row_i in rest.chunks_exact_mut(n) {
+            row_i[j] = (row_i[j] - dot(&row_i[..j], row_j)) / d;
         }
     }
     for i in 0..n {
-        let mut s = if held[i] { 0.0 } else { -g[i] };
-        for k in 0..i {
-            s -= a[i * n + k] * x[k];
-        }
-        x[i] = s / a[i * n + i];
+        let row = &a[i * n..(i + 1) * n];
+        let s = if held[i] { 0.0 } else { -g[i] };
+        x[i] = (s - dot(&row[..i], &x[..i])) / row[i];
     }
     for i in (0..n).rev() {
         let mut s = x[i];
