@@ -690,7 +690,7 @@ fn edited_inputs_are_run_again() {
     let (resumed, rec) = run("model edited");
     assert!(!resumed, "an edited model is run again");
     assert_ne!(rec["fingerprint"], first["fingerprint"]);
-    edit("walk.mot", "\t23.88115326\t", "\t31.0\t");
+    edit("walk.mot", "\t23.88115332\t", "\t31.0\t");
     assert!(!run("motion edited").0, "an edited motion is run again");
     edit(
         "m_loads.sto",
