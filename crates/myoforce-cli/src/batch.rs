@@ -10,18 +10,9 @@ use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use myoforce_trial::batch::{batch_summary, run_batch_trial, write_batch_summary, TrialRecord};
 use myoforce_trial::manifest::{read_manifest, BatchTrial};
-use myoforce_trial::RunOutcome;
 use rayon::prelude::*;
 use std::path::Path;
 use std::time::Instant;
-
-/// Runs one trial as `run` does, its files into its folder; a panic is the trial's error.
-pub(crate) fn run_trial(
-    t: &BatchTrial,
-    edit: Option<myoforce_trial::ModelEdit>,
-) -> Result<RunOutcome> {
-    Ok(myoforce_trial::batch::run_trial(t, edit, &mut crate::warn)?)
-}
 
 /// Every trial's options and results folder checked before any trial runs
 /// (`myoforce_trial::batch::check_trials`): refused with one message naming each.

@@ -133,6 +133,11 @@ enum Command {
         /// output folder (default: out/study/<the study file's stem>, or the built-in study's name)
         #[arg(long)]
         out: Option<PathBuf>,
+        /// with --builtin gait2392|knee-gc4: the public data folder they read (default:
+        /// $MYOFORCE_DATA, else ../shared/data, else shared/data beside the executable's folder
+        /// or one above it)
+        #[arg(long, requires = "builtin")]
+        data: Option<PathBuf>,
     },
     /// Runs an OpenSim tool setup file as OpenSim does: an AnalyzeTool with StaticOptimization
     /// and JointReaction, an InverseDynamicsTool, an InverseKinematicsTool (as `ik`) or a
@@ -437,9 +442,15 @@ fn run(cli: Cli) -> Result<i32> {
             builtin,
             jobs,
             out,
-        } => {
-            study::run(spec.as_deref(), builtin.as_deref(), out.as_deref(), jobs).map(|()| EXIT_OK)
-        }
+            data,
+        } => study::run(
+            spec.as_deref(),
+            builtin.as_deref(),
+            out.as_deref(),
+            jobs,
+            data.as_deref(),
+        )
+        .map(|()| EXIT_OK),
         Command::Batch {
             manifest,
             jobs,

@@ -8,6 +8,7 @@
 //! `OUT/study_summary.json` and `OUT/tables/*.csv`, and a report into `OUT/report`
 //! ([`report`]).
 
+mod check;
 mod emg;
 mod inputs_digest;
 mod knee;
@@ -25,25 +26,124 @@ use serde::{Deserialize, Serialize};
 use spec::{Run, Study};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
 
-/// The built-in study files (models/studies), and the folder their paths are relative to.
-const BUILTIN: [(&str, &str); 3] = [
+/// The built-in study files (models/studies) and the files beside them that they name.
+const BUILTIN: [(&str, &str, &[(&str, &str)]); 3] = [
     (
         "chapter3",
         include_str!("../../../../models/studies/chapter3.toml"),
+        &[],
     ),
     (
         "gait2392",
         include_str!("../../../../models/studies/gait2392.toml"),
+        &[],
     ),
     (
         "knee-gc4",
         include_str!("../../../../models/studies/knee-gc4.toml"),
+        &[
+            (
+                "knee-gc4/jw_scale_setup.xml",
+                include_str!("../../../../models/studies/knee-gc4/jw_scale_setup.xml"),
+            ),
+            (
+                "knee-gc4/nih_gait2392_markers.xml",
+                include_str!("../../../../models/studies/knee-gc4/nih_gait2392_markers.xml"),
+            ),
+            (
+                "knee-gc4/jw_ik_tasks.xml",
+                include_str!("../../../../models/studies/knee-gc4/jw_ik_tasks.xml"),
+            ),
+            (
+                "knee-gc4/jw_actuators.xml",
+                include_str!("../../../../models/studies/knee-gc4/jw_actuators.xml"),
+            ),
+        ],
     ),
 ];
 
-fn builtin_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/studies")
+/// How the built-in studies name the public data folder: `shared/data` beside the
+/// repository, seen from models/studies (and from a folder below it).
+/// (the longer first: it ends in the shorter)
+const DATA_PREFIXES: [&str; 2] = ["../../../../shared/data/", "../../../shared/data/"];
+
+/// The public data folder of a built-in study, found when it runs: `--data`, else
+/// `$MYOFORCE_DATA`, else `../shared/data` from the current folder, else `shared/data` beside
+/// the folder of the executable or one above it (a build in the repository's `target`).
+fn data_folder(given: Option<&Path>, study: &str) -> Result<PathBuf> {
+    let mut tried: Vec<PathBuf> = Vec::new();
+    if let Some(d) = given {
+        tried.push(d.to_path_buf());
+    } else {
+        if let Some(d) = std::env::var_os("MYOFORCE_DATA") {
+            tried.push(PathBuf::from(d));
+        }
+        tried.push(PathBuf::from("../shared/data"));
+        if let Ok(exe) = std::env::current_exe() {
+            for a in exe.ancestors().skip(1) {
+                tried.push(a.join("shared/data"));
+            }
+        }
+    }
+    if let Some(d) = tried.iter().find(|d| d.is_dir()) {
+        return Ok(std::path::absolute(d)?);
+    }
+    let places: Vec<String> = tried.iter().map(|d| d.display().to_string()).collect();
+    Err(crate::Refused(format!(
+        "the built-in study '{study}' reads the public data folder (shared/data, see its SOURCES.md), not found at: {}; give --data DIR or set MYOFORCE_DATA",
+        places.join(", ")
+    ))
+    .into())
+}
+
+/// `text` with the built-in studies' data paths pointing into `data`.
+fn with_data_folder(text: &str, data: &Path) -> String {
+    let mut d = data.display().to_string().replace('\\', "/");
+    d.push('/');
+    let mut s = text.to_string();
+    for p in DATA_PREFIXES {
+        s = s.replace(p, &d);
+    }
+    s
+}
+
+/// A built-in study: its text, the path naming it in messages, and the folder its relative
+/// paths are in (its side files written below `out/prep/study_files`, their data paths
+/// pointing into the data folder).
+fn builtin_study(
+    name: &str,
+    data: Option<&Path>,
+    out: &Path,
+) -> Result<(String, PathBuf, PathBuf)> {
+    let names: Vec<&str> = BUILTIN.iter().map(|b| b.0).collect();
+    let (_, text, files) = BUILTIN.iter().find(|(n, _, _)| *n == name).ok_or_else(|| {
+        crate::Refused(format!(
+            "no built-in study '{name}' (there are: {})",
+            names.join(", ")
+        ))
+    })?;
+    let path = PathBuf::from(format!("models/studies/{name}.toml"));
+    let needs_data = std::iter::once(*text)
+        .chain(files.iter().map(|f| f.1))
+        .any(|t| DATA_PREFIXES.iter().any(|p| t.contains(p)));
+    if !needs_data {
+        return Ok((text.to_string(), path, PathBuf::new()));
+    }
+    let data = data_folder(data, name)?;
+    let dir = std::path::absolute(out)?.join("prep").join("study_files");
+    for (rel, contents) in files.iter() {
+        let p = dir.join(rel);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("creating {}", parent.display()))?;
+        }
+        write_atomic(&p, with_data_folder(contents, &data).as_bytes())
+            .with_context(|| format!("writing {}", p.display()))?;
+    }
+    Ok((with_data_folder(text, &data), path, dir))
 }
 
 /// The record a finished run leaves, written last.
@@ -76,7 +176,7 @@ fn finished(run: &Run) -> Option<RunRecord> {
 }
 
 /// One run: its old files removed, the trial run, `run.json` written last.
-fn run_one(study: &Study, run: &Run) -> Result<RunRecord> {
+fn run_one(study: &Study, run: &Run, warnings: &mut Vec<String>) -> Result<RunRecord> {
     let dir = &run.entry.out;
     let _ = std::fs::remove_file(dir.join(RECORD));
     for f in myoforce_trial::batch::RESULT_FILES {
@@ -85,7 +185,9 @@ fn run_one(study: &Study, run: &Run) -> Result<RunRecord> {
     let grf = study.trials[run.trial].grf.clone();
     let edit =
         |b: &mut myoforce::ModelBuilder| run.edit.apply(b, &grf).map_err(|e| format!("{e:#}"));
-    let outcome = crate::batch::run_trial(&run.entry, Some(&edit))?;
+    let outcome = myoforce_trial::batch::run_trial(&run.entry, Some(&edit), &mut |l: &str| {
+        warnings.push(l.to_string())
+    })?;
     crate::check_solved(&outcome, dir)?;
     let mut files = Vec::new();
     for f in myoforce_trial::batch::RESULT_FILES {
@@ -108,42 +210,80 @@ fn run_one(study: &Study, run: &Run) -> Result<RunRecord> {
     Ok(r)
 }
 
+/// The runs' warnings, each distinct line once in the order first given, with the number of
+/// runs that gave it where more than one did (a continuation line, `warning:   ...`, only
+/// where its count differs from the line before).
+fn warnings_once(per_run: &[&[String]]) -> String {
+    let mut lines: Vec<(&str, usize)> = Vec::new();
+    let mut index: std::collections::HashMap<&str, usize> = std::collections::HashMap::new();
+    for run in per_run {
+        let mut this_run = std::collections::HashSet::new();
+        for l in run.iter().filter(|l| this_run.insert(l.as_str())) {
+            match index.get(l.as_str()) {
+                Some(&k) => lines[k].1 += 1,
+                None => {
+                    index.insert(l, lines.len());
+                    lines.push((l, 1));
+                }
+            }
+        }
+    }
+    let mut s = String::new();
+    let mut last = 0;
+    for (l, n) in lines {
+        let continued = l.starts_with("warning:   ") && n == last;
+        if n > 1 && !continued {
+            let _ = writeln!(s, "{l} ({n} runs)");
+        } else {
+            let _ = writeln!(s, "{l}");
+        }
+        last = n;
+    }
+    s
+}
+
 /// `myoforce study`.
 pub fn run(
     spec_path: Option<&Path>,
     builtin: Option<&str>,
     out: Option<&Path>,
     jobs: Option<usize>,
+    data: Option<&Path>,
 ) -> Result<()> {
-    let (text, path, dir, stem) = match (spec_path, builtin) {
-        (Some(_), Some(_)) => bail!("give a study file or --builtin, not both"),
+    let refused = |m: &str| -> anyhow::Error { crate::Refused(m.to_string()).into() };
+    if jobs == Some(0) {
+        return Err(refused("--jobs must be at least 1"));
+    }
+    let stem = match (spec_path, builtin) {
+        (Some(_), Some(_)) => return Err(refused("give a study file or --builtin, not both")),
         (None, None) => {
-            bail!("give a study file (SPEC.toml) or --builtin chapter3|gait2392|knee-gc4")
+            return Err(refused(
+                "give a study file (SPEC.toml) or --builtin chapter3|gait2392|knee-gc4",
+            ))
         }
-        (None, Some(b)) => {
-            let text = BUILTIN
-                .iter()
-                .find(|(n, _)| *n == b)
-                .map(|(_, t)| t.to_string())
-                .with_context(|| format!("no built-in study '{b}'"))?;
-            let dir = builtin_dir();
-            (text, dir.join(format!("{b}.toml")), dir, b.to_string())
-        }
-        (Some(p), None) => (
+        (None, Some(b)) => b.to_string(),
+        (Some(p), None) => p
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("study")
+            .to_string(),
+    };
+    if data.is_some() && builtin.is_none() {
+        return Err(refused(
+            "--data is for a built-in study; a study file names its files itself",
+        ));
+    }
+    let out = out.map_or_else(|| Path::new("out/study").join(&stem), Path::to_path_buf);
+    let (text, path, dir) = match (spec_path, builtin) {
+        (Some(p), _) => (
             std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
             p.to_path_buf(),
             p.parent().unwrap_or(Path::new("")).to_path_buf(),
-            p.file_stem()
-                .and_then(|s| s.to_str())
-                .unwrap_or("study")
-                .to_string(),
         ),
+        (None, b) => builtin_study(b.unwrap_or_default(), data, &out)?,
     };
-    let out = out.map_or_else(|| Path::new("out/study").join(&stem), Path::to_path_buf);
-    if jobs == Some(0) {
-        bail!("--jobs must be at least 1");
-    }
     let study = spec::parse(&text, &path, &dir, &out)?;
+    check::check(&study, &path, &out)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
@@ -166,28 +306,44 @@ pub fn run(
             study.runs.len()
         );
     }
-    let fresh: Vec<(usize, Result<RunRecord>)> = pool.install(|| {
+    let n_finished = AtomicUsize::new(0);
+    let fresh: Vec<(usize, Result<RunRecord>, Vec<String>)> = pool.install(|| {
         todo.par_iter()
             .map(|&i| {
-                let r = run_one(&study, &study.runs[i]);
-                if let Err(e) = &r {
-                    let line = format!("run {}: failed: {e:#}", study.runs[i].id);
+                let started = Instant::now();
+                let mut warnings = Vec::new();
+                let r = run_one(&study, &study.runs[i], &mut warnings);
+                let k = n_finished.fetch_add(1, Ordering::Relaxed) + 1;
+                let id = &study.runs[i].id;
+                let line = match &r {
+                    Err(e) => Some(format!("run {id}: failed: {e:#}")),
+                    // piped, one line per run finished (no bar is drawn)
+                    Ok(_) if bar.is_hidden() => Some(format!(
+                        "run {id}: done in {:.1} s ({k} of {})",
+                        started.elapsed().as_secs_f64(),
+                        todo.len()
+                    )),
+                    Ok(_) => None,
+                };
+                if let Some(line) = line {
                     if bar.is_hidden() {
                         eprintln!("{line}");
                     } else {
                         bar.println(line);
                     }
                 }
-                bar.set_message(study.runs[i].id.clone());
+                bar.set_message(id.clone());
                 bar.inc(1);
-                (i, r)
+                (i, r, warnings)
             })
             .collect()
     });
     bar.finish_and_clear();
+    let per_run: Vec<&[String]> = fresh.iter().map(|f| f.2.as_slice()).collect();
+    eprint!("{}", warnings_once(&per_run));
     let mut records: Vec<Option<RunRecord>> = done;
     let mut errors: Vec<Option<String>> = vec![None; study.runs.len()];
-    for (i, r) in fresh {
+    for (i, r, _) in fresh {
         match r {
             Ok(r) => records[i] = Some(r),
             Err(e) => errors[i] = Some(format!("{e:#}")),
@@ -327,7 +483,8 @@ fn analyse(
                 None,
                 grf,
                 &d.times,
-                &mut crate::warn,
+                // the runs gave the assembly's warnings already
+                &mut |_| {},
             )?;
             stance[mi][ti] = mag.iter().map(|f| *f > 0.01 * d.body_weight_n).collect();
         }

@@ -244,13 +244,12 @@ impl Edit {
                 axis,
                 offset_m,
             } => {
+                let names: Vec<String> = b.muscles.iter().map(|m| m.name.clone()).collect();
                 let m = b
                     .muscles
                     .iter_mut()
                     .find(|m| &m.name == muscle)
-                    .with_context(|| {
-                        format!("muscle_point: '{muscle}' is not a muscle of the model")
-                    })?;
+                    .with_context(|| unknown_muscle("muscle_point: muscle", muscle, &names))?;
                 let n: usize = m.strands.first().map_or(0, |s| s.len());
                 if *point == 0 || *point > n {
                     bail!("muscle_point: muscle '{muscle}' has {n} path points; point = {point} must be 1..{n}");
@@ -263,9 +262,10 @@ impl Edit {
                 }
             }
             Edit::Pcsa { factor, muscles } => {
+                let names: Vec<String> = b.muscles.iter().map(|m| m.name.clone()).collect();
                 for name in muscles {
-                    if !b.muscles.iter().any(|m| &m.name == name) {
-                        bail!("pcsa: '{name}' is not a muscle of the model");
+                    if !names.contains(name) {
+                        bail!("{}", unknown_muscle("pcsa: muscles", name, &names));
                     }
                 }
                 for m in b.muscles.iter_mut() {
@@ -284,6 +284,16 @@ impl Edit {
         }
         Ok(())
     }
+}
+
+/// `key = 'name'` is not a muscle of the model, with the nearest muscle's name.
+fn unknown_muscle(key: &str, name: &str, muscles: &[String]) -> String {
+    let names: Vec<&str> = muscles.iter().map(String::as_str).collect();
+    super::check::not_among(
+        &format!("{key}: '{name}' is not a muscle of the model"),
+        name,
+        &names,
+    )
 }
 
 /// One variant of a variation.
@@ -551,207 +561,355 @@ fn variants(v: &VariationSpec) -> Result<(String, &'static str, Vec<Variant>)> {
     })
 }
 
-fn model_entry(m: &str, dir: &Path) -> (String, String) {
+/// A problem of the study file (`path`) refused before anything runs (exit 2), at `place`
+/// (`models`, `[[trial]] 'WN'`, `[[variation]] 'p'`, ...).
+pub fn refuse(path: &Path, place: &str, problem: impl std::fmt::Display) -> anyhow::Error {
+    crate::Refused(format!("{}: {place}: {problem}", path.display())).into()
+}
+
+/// An input file named by the study at `place` (its key `key`), which must exist.
+fn check_file(p: &Path, path: &Path, place: &str, key: &str) -> Result<()> {
+    if p.is_file() {
+        return Ok(());
+    }
+    Err(refuse(
+        path,
+        place,
+        format!(
+            "{key} = \"{}\": no such file ({}; paths are relative to the study file)",
+            p.strip_prefix(path.parent().unwrap_or(Path::new("")))
+                .unwrap_or(p)
+                .display(),
+            p.display()
+        ),
+    ))
+}
+
+/// A model of `models = [...]`: its label and model string (a built-in subject, scaled:, or a
+/// file, which must exist).
+fn model_entry(m: &str, dir: &Path, path: &Path) -> Result<(String, String)> {
+    let subjects = myoforce_io::builtin::SUBJECTS;
     let up = m.to_ascii_uppercase();
-    if myoforce_io::builtin::SUBJECTS.contains(&up.as_str()) {
-        return (up.clone(), format!("builtin:{up}"));
+    if subjects.contains(&up.as_str()) {
+        return Ok((up.clone(), format!("builtin:{up}")));
     }
-    if let Some(s) = m.strip_prefix("builtin:") {
-        return (s.to_ascii_uppercase(), m.to_string());
-    }
-    if let Some(s) = m.strip_prefix("scaled:") {
-        return (format!("{}-scaled", s.to_ascii_uppercase()), m.to_string());
+    for (prefix, label) in [("builtin:", ""), ("scaled:", "-scaled")] {
+        if let Some(s) = m.strip_prefix(prefix) {
+            let s = s.to_ascii_uppercase();
+            if !subjects.contains(&s.as_str()) {
+                return Err(refuse(
+                    path,
+                    "models",
+                    format!(
+                        "'{m}': no built-in subject '{s}'; the subjects are {}",
+                        subjects.join(", ")
+                    ),
+                ));
+            }
+            return Ok((format!("{s}{label}"), m.to_string()));
+        }
     }
     let p = dir.join(m);
+    if !p.is_file() {
+        let hint = if Path::new(m).extension().is_none() {
+            format!(
+                "neither a built-in subject ({}) nor a file",
+                subjects.join(", ")
+            )
+        } else {
+            "no such file".to_string()
+        };
+        return Err(refuse(
+            path,
+            "models",
+            format!(
+                "'{m}': {hint} ({}; paths are relative to the study file)",
+                p.display()
+            ),
+        ));
+    }
     let label = Path::new(m)
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("model")
         .to_string();
-    (label, p.display().to_string())
+    Ok((label, p.display().to_string()))
 }
 
-/// Reads a study file (`text` from `path`; `dir` resolves its relative paths) and expands it
-/// into runs with their result folders below `out`.
-pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
-    let f: StudyFile = toml::from_str(text).with_context(|| format!("{}", path.display()))?;
-    let here = || format!("{}", path.display());
+/// The study file read and checked, before anything is made or run.
+struct Parsed {
+    f: StudyFile,
+    /// (label, model string; None for a model still to be scaled)
+    models: Vec<(String, Option<String>)>,
+    trials: Vec<TrialInfo>,
+    /// each trial's table without the study's own keys, as a batch [[trial]]
+    trial_tables: Vec<toml::Table>,
+    /// each trial's raw EMG, to be processed into `emg`
+    emg_raw: Vec<Option<super::emg::EmgRaw>>,
+    variations: Vec<Variation>,
+}
+
+/// The lists and `[baseline]` of the study file checked.
+fn check_lists(f: &StudyFile, path: &Path) -> Result<()> {
     if f.models.is_empty() {
-        bail!(
-            "{}: models = [...] is empty: name at least one model",
-            here()
-        );
+        return Err(refuse(
+            path,
+            "models",
+            "the list is empty: name at least one model",
+        ));
     }
     if f.trial.is_empty() {
-        bail!("{}: no [[trial]] tables", here());
+        return Err(refuse(path, "[[trial]]", "no [[trial]] tables"));
     }
     for k in ["name", "model"] {
         if f.baseline.contains_key(k) {
-            bail!("{}: [baseline] cannot give `{k}`", here());
+            return Err(refuse(path, "[baseline]", format!("cannot give `{k}`")));
         }
     }
-    let models: Vec<(String, String)> = f
-        .models
-        .iter()
-        .map(|m| match m {
-            ModelEntry::Plain(m) => Ok(model_entry(m, dir)),
-            ModelEntry::Named { name, path } => Ok((name.clone(), model_entry(path, dir).1)),
-            ModelEntry::Scaled(s) => {
-                check_label("model", &s.name).with_context(here)?;
-                let p = prepare::scaled_model(s, dir, out).with_context(here)?;
-                Ok((s.name.clone(), p.display().to_string()))
+    Ok(())
+}
+
+/// The models' labels and model strings, checked (labels as folder names, each once).
+fn models_of(f: &StudyFile, path: &Path, dir: &Path) -> Result<Vec<(String, Option<String>)>> {
+    let mut models: Vec<(String, Option<String>)> = Vec::new();
+    for m in &f.models {
+        let (label, model) = match m {
+            ModelEntry::Plain(m) => {
+                let (l, s) = model_entry(m, dir, path)?;
+                (l, Some(s))
             }
-        })
-        .collect::<Result<_>>()?;
-    for (i, (l, _)) in models.iter().enumerate() {
-        check_label("model", l).with_context(here)?;
-        if models[..i].iter().any(|(o, _)| o == l) {
-            bail!("{}: model '{l}' is listed twice", here());
+            ModelEntry::Named { name, path: p } => {
+                (name.clone(), Some(model_entry(p, dir, path)?.1))
+            }
+            ModelEntry::Scaled(s) => {
+                check_file(&dir.join(&s.scale), path, "models", "scale")?;
+                check_file(&dir.join(&s.static_c3d), path, "models", "static_c3d")?;
+                (s.name.clone(), None)
+            }
+        };
+        check_label("model", &label).map_err(|e| refuse(path, "models", e))?;
+        if models.iter().any(|(o, _)| *o == label) {
+            return Err(refuse(
+                path,
+                "models",
+                format!("model '{label}' is listed twice"),
+            ));
+        }
+        models.push((label, model));
+    }
+    Ok(models)
+}
+
+/// A value of a trial's table read as `T`; `form` says what it should look like.
+fn take<T: serde::de::DeserializeOwned>(
+    t: &mut toml::Table,
+    key: &str,
+    path: &Path,
+    place: &str,
+    form: &str,
+) -> Result<Option<T>> {
+    match t.remove(key) {
+        None => Ok(None),
+        Some(v) => v
+            .try_into()
+            .map(Some)
+            .map_err(|e| refuse(path, place, format!("{key}: {form} ({e})"))),
+    }
+}
+
+/// The files a trial names (with `[baseline]`'s) checked to exist.
+fn check_trial_files(
+    t: &toml::Table,
+    baseline: &toml::Table,
+    info: &TrialInfo,
+    emg_raw: Option<&super::emg::EmgRaw>,
+    path: &Path,
+    dir: &Path,
+    place: &str,
+) -> Result<()> {
+    let value = |k: &str| t.get(k).or_else(|| baseline.get(k));
+    for key in ["motion", "external_loads", "actuators", "shift"] {
+        let files: Vec<&str> = match value(key) {
+            Some(toml::Value::String(s)) => vec![s.as_str()],
+            Some(toml::Value::Array(a)) => a.iter().filter_map(|v| v.as_str()).collect(),
+            _ => Vec::new(),
+        };
+        for f in files {
+            // a shift given as text may be a number
+            if key == "shift" && f.trim().parse::<f64>().is_ok() {
+                continue;
+            }
+            check_file(&dir.join(f), path, place, key)?;
         }
     }
-    let baseline = CriterionRow {
-        criterion: f
-            .baseline
-            .get("criterion")
-            .and_then(|v| v.as_str())
-            .unwrap_or("quadratic")
-            .to_string(),
-        design: f
-            .baseline
-            .get("design")
-            .and_then(|v| v.as_str())
-            .unwrap_or("activation")
-            .to_string(),
-    };
-    let mut trials = Vec::new();
-    let mut trial_tables = Vec::new();
-    for (i, t) in f.trial.iter().enumerate() {
-        let mut t = t.clone();
-        let name = t
-            .get("name")
-            .and_then(|v| v.as_str())
-            .map(str::to_string)
-            .with_context(|| format!("{}: trial {} has no name", here(), i + 1))?;
-        check_label("trial", &name).with_context(here)?;
-        if trials.iter().any(|x: &TrialInfo| x.name == name) {
-            bail!("{}: two trials are named '{name}'", here());
+    let mut named: Vec<(&str, PathBuf)> = Vec::new();
+    if let Some(m) = &info.measured {
+        named.push(("measured.file", m.file.clone()));
+    }
+    if let Some(e) = &info.emg {
+        named.push(("emg.file", e.file.clone()));
+    }
+    if let Some(e) = emg_raw {
+        named.push(("emg_raw.file", e.file.clone()));
+    }
+    if let Some(k) = &info.knee {
+        named.push(("knee_measured.file", k.file.clone()));
+    }
+    if let Some(mk) = &info.markers {
+        for (k, f) in [
+            ("markers.c3d", &mk.c3d),
+            ("markers.trc", &mk.trc),
+            ("markers.ik_weights", &mk.ik_weights),
+        ] {
+            if let Some(f) = f {
+                named.push((k, dir.join(f)));
+            }
         }
-        let ctx = || format!("{}: trial '{name}'", path.display());
-        let take = |t: &mut toml::Table, k: &str| t.remove(k);
-        let grf: Vec<String> = match take(&mut t, "grf") {
-            Some(v) => v
-                .try_into()
-                .with_context(|| format!("{}: grf must be a list of load names", ctx()))?,
-            None => Vec::new(),
-        };
-        let stance_loads: Vec<String> = match take(&mut t, "stance_loads") {
-            Some(v) => v
-                .try_into()
-                .with_context(|| format!("{}: stance_loads must be a list of load names", ctx()))?,
-            None => grf.clone(),
-        };
-        let mut measured: Option<Measured> = match take(&mut t, "measured") {
-            Some(v) => Some(v.try_into().with_context(|| {
-                format!(
-                    "{}: measured = {{ file, columns = [x, y, z], unit = \"BW\" | \"N\" }}",
-                    ctx()
-                )
-            })?),
-            None => None,
-        };
-        if let Some(m) = measured.as_mut() {
+    }
+    for (key, f) in named {
+        check_file(&f, path, place, key)?;
+    }
+    Ok(())
+}
+
+/// Trial `i` of the study file: what the study reads of it, its table for the runs (as a
+/// batch [[trial]]) and its raw EMG.
+fn trial_of(
+    t: &toml::Table,
+    i: usize,
+    f: &StudyFile,
+    path: &Path,
+    dir: &Path,
+    earlier: &[TrialInfo],
+) -> Result<(TrialInfo, toml::Table, Option<super::emg::EmgRaw>)> {
+    let mut t = t.clone();
+    let name = t
+        .get("name")
+        .and_then(|v| v.as_str())
+        .map(str::to_string)
+        .ok_or_else(|| {
+            refuse(
+                path,
+                &format!("[[trial]] number {}", i + 1),
+                "has no name = \"...\"",
+            )
+        })?;
+    let place = format!("[[trial]] '{name}'");
+    check_label("trial", &name).map_err(|e| refuse(path, &place, e))?;
+    if earlier.iter().any(|x| x.name == name) {
+        return Err(refuse(path, &place, "two trials have this name"));
+    }
+    let p = place.as_str();
+    let grf: Vec<String> =
+        take(&mut t, "grf", path, p, "a list of load names")?.unwrap_or_default();
+    let stance_loads: Vec<String> = take(&mut t, "stance_loads", path, p, "a list of load names")?
+        .unwrap_or_else(|| grf.clone());
+    let measured: Option<Measured> = take(
+        &mut t,
+        "measured",
+        path,
+        p,
+        "{ file, columns = [x, y, z], unit = \"BW\" | \"N\" }",
+    )?;
+    let measured = match measured {
+        Some(mut m) => {
             m.file = dir.join(&m.file);
             if m.unit != "BW" && m.unit != "N" {
-                bail!("{}: measured unit '{}': use \"BW\" or \"N\"", ctx(), m.unit);
+                return Err(refuse(
+                    path,
+                    p,
+                    format!("measured.unit = \"{}\": use \"BW\" or \"N\"", m.unit),
+                ));
             }
+            Some(m)
         }
-        let mut emg: Option<Emg> = match take(&mut t, "emg") {
-            Some(v) => Some(v.try_into().with_context(|| {
-                format!(
-                    "{}: emg = {{ file, muscles = {{ muscle = \"column\" }} }}",
-                    ctx()
-                )
-            })?),
-            None => None,
-        };
-        if let Some(e) = emg.as_mut() {
-            e.file = dir.join(&e.file);
-        }
-        if let Some(v) = take(&mut t, "emg_raw") {
-            if emg.is_some() {
-                bail!("{}: give emg or emg_raw, not both", ctx());
-            }
-            let mut raw: super::emg::EmgRaw = v.try_into().with_context(|| {
-                format!(
-                    "{}: emg_raw = {{ file, time_offset_s, band_hz = [lo, hi], envelope_hz, on_fraction, muscles = {{ muscle = \"column\" }} }}",
-                    ctx()
-                )
-            })?;
-            raw.file = dir.join(&raw.file);
-            let target = std::path::absolute(out)?
-                .join("prep")
-                .join(format!("{name}_emg_envelopes.sto"));
-            emg = Some(super::emg::process(&raw, &target).with_context(ctx)?);
-        }
-        let cycle_axis = match take(&mut t, "x_axis").as_ref().and_then(|v| v.as_str()) {
-            None | Some("cycle") => true,
-            Some("time") => false,
-            Some(o) => bail!("{}: x_axis = \"{o}\": use \"cycle\" or \"time\"", ctx()),
-        };
-        let knee: Option<KneeMeasured> = match take(&mut t, "knee_measured") {
-            Some(v) => Some(v.try_into().with_context(|| {
-                format!(
-                    "{}: knee_measured = {{ file, layout = \"grand_challenge\" | \"columns\", frame_offset, rate_hz, columns, unit }}",
-                    ctx()
-                )
-            })?),
-            None => None,
-        };
-        let knee = knee.map(|mut k| {
-            k.file = dir.join(&k.file);
-            k
-        });
-        let markers: Option<TrialMarkers> = match take(&mut t, "markers") {
-            Some(v) => Some(v.try_into().with_context(|| {
-                format!(
-                    "{}: markers = {{ c3d = \"FILE.c3d\" | trc = \"FILE.trc\", axes, ik_weights }}",
-                    ctx()
-                )
-            })?),
-            None => None,
-        };
-        if markers.is_some() && t.contains_key("motion") {
-            bail!("{}: give markers or motion, not both", ctx());
-        }
-        trials.push(TrialInfo {
-            name,
-            grf,
-            stance_loads,
-            measured,
-            emg,
-            cycle_axis,
-            knee,
-            markers,
-        });
-        trial_tables.push(t);
+        None => None,
+    };
+    let emg: Option<Emg> = take(
+        &mut t,
+        "emg",
+        path,
+        p,
+        "{ file, muscles = { muscle = \"column\" } }",
+    )?;
+    let emg = emg.map(|mut e| {
+        e.file = dir.join(&e.file);
+        e
+    });
+    let emg_raw: Option<super::emg::EmgRaw> = take(&mut t, "emg_raw", path, p,
+        "{ file, time_offset_s, band_hz = [lo, hi], envelope_hz, on_fraction, muscles = { muscle = \"column\" } }")?;
+    let emg_raw = emg_raw.map(|mut r| {
+        r.file = dir.join(&r.file);
+        r
+    });
+    if emg.is_some() && emg_raw.is_some() {
+        return Err(refuse(path, p, "give emg or emg_raw, not both"));
     }
-    let mut variations = Vec::new();
+    let cycle_axis = match t.remove("x_axis").as_ref().map(|v| v.as_str()) {
+        None | Some(Some("cycle")) => true,
+        Some(Some("time")) => false,
+        Some(o) => {
+            return Err(refuse(
+                path,
+                p,
+                format!(
+                    "x_axis = {}: use \"cycle\" or \"time\"",
+                    o.unwrap_or("(not text)")
+                ),
+            ))
+        }
+    };
+    let knee: Option<KneeMeasured> = take(&mut t, "knee_measured", path, p,
+        "{ file, layout = \"grand_challenge\" | \"columns\", frame_offset, rate_hz, columns, unit }")?;
+    let knee = knee.map(|mut k| {
+        k.file = dir.join(&k.file);
+        k
+    });
+    let markers: Option<TrialMarkers> = take(
+        &mut t,
+        "markers",
+        path,
+        p,
+        "{ c3d = \"FILE.c3d\" | trc = \"FILE.trc\", axes, ik_weights }",
+    )?;
+    if markers.is_some() && t.contains_key("motion") {
+        return Err(refuse(path, p, "give markers or motion, not both"));
+    }
+    let info = TrialInfo {
+        name,
+        grf,
+        stance_loads,
+        measured,
+        emg,
+        cycle_axis,
+        knee,
+        markers,
+    };
+    check_trial_files(&t, &f.baseline, &info, emg_raw.as_ref(), path, dir, p)?;
+    Ok((info, t, emg_raw))
+}
+
+/// The variations, their variants expanded and checked (names as folder names, each once).
+fn variations_of(f: &StudyFile, path: &Path) -> Result<Vec<Variation>> {
+    let mut variations: Vec<Variation> = Vec::new();
     for v in &f.variation {
-        let (name, kind, vs) = variants(v).with_context(here)?;
-        check_label("variation", &name).with_context(here)?;
-        if variations.iter().any(|x: &Variation| x.name == name) || name == "baseline" {
-            bail!(
-                "{}: variation name '{name}' is used twice (or is 'baseline')",
-                here()
-            );
+        let (name, kind, vs) = variants(v).map_err(|e| refuse(path, "[[variation]]", e))?;
+        let place = format!("[[variation]] '{name}'");
+        check_label("variation", &name).map_err(|e| refuse(path, &place, e))?;
+        if variations.iter().any(|x| x.name == name) || name == "baseline" {
+            return Err(refuse(
+                path,
+                &place,
+                "the name is used twice (or is 'baseline')",
+            ));
         }
         for (i, x) in vs.iter().enumerate() {
             if vs[..i].iter().any(|o| o.label == x.label) {
-                bail!(
-                    "{}: variation '{name}' has the variant '{}' twice",
-                    here(),
-                    x.label
-                );
+                return Err(refuse(
+                    path,
+                    &place,
+                    format!("has the variant '{}' twice", x.label),
+                ));
             }
         }
         variations.push(Variation {
@@ -760,23 +918,167 @@ pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
             variants: vs,
         });
     }
+    Ok(variations)
+}
+
+/// Reads and checks the study file; nothing is made or run.
+fn read(text: &str, path: &Path, dir: &Path) -> Result<Parsed> {
+    let f: StudyFile =
+        toml::from_str(text).map_err(|e| crate::Refused(format!("{}: {e}", path.display())))?;
+    check_lists(&f, path)?;
+    let models = models_of(&f, path, dir)?;
+    let mut trials = Vec::new();
+    let mut trial_tables = Vec::new();
+    let mut emg_raw = Vec::new();
+    for (i, t) in f.trial.iter().enumerate() {
+        let (info, table, raw) = trial_of(t, i, &f, path, dir, &trials)?;
+        trials.push(info);
+        trial_tables.push(table);
+        emg_raw.push(raw);
+    }
+    let variations = variations_of(&f, path)?;
+    for (ti, t) in trials.iter().enumerate() {
+        for (ml, ms) in &models {
+            let built_in = ms
+                .as_deref()
+                .is_some_and(|s| s.starts_with("builtin:") || s.starts_with("scaled:"));
+            if t.markers.is_some() && built_in {
+                return Err(refuse(
+                    path,
+                    &format!("[[trial]] '{}'", trials[ti].name),
+                    format!("it has markers, but model '{ml}' is built in: IK needs a model file with markers"),
+                ));
+            }
+        }
+    }
+    Ok(Parsed {
+        f,
+        models,
+        trials,
+        trial_tables,
+        emg_raw,
+        variations,
+    })
+}
+
+/// What is made before the runs (below `out/prep`): the scaled models and the EMG envelopes.
+fn prepare_models_and_emg(p: &mut Parsed, path: &Path, dir: &Path, out: &Path) -> Result<()> {
+    for (entry, (_, model)) in p.f.models.iter().zip(p.models.iter_mut()) {
+        if let ModelEntry::Scaled(s) = entry {
+            let made = prepare::scaled_model(s, dir, out)
+                .with_context(|| format!("{}: models", path.display()))?;
+            *model = Some(made.display().to_string());
+        }
+    }
+    for (t, raw) in p.trials.iter_mut().zip(&p.emg_raw) {
+        if let Some(raw) = raw {
+            let target = std::path::absolute(out)?
+                .join("prep")
+                .join(format!("{}_emg_envelopes.sto", t.name));
+            t.emg = Some(
+                super::emg::process(raw, &target)
+                    .with_context(|| format!("{}: trial '{}'", path.display(), t.name))?,
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The variants of a study's runs: the baseline, then every variant of every variation.
+fn cases(variations: &[Variation]) -> Vec<(Option<(usize, usize)>, String)> {
+    let mut cases = vec![(None, "baseline".to_string())];
+    for (vi, v) in variations.iter().enumerate() {
+        for (ki, k) in v.variants.iter().enumerate() {
+            cases.push((Some((vi, ki)), format!("{}/{}", v.name, k.label)));
+        }
+    }
+    cases
+}
+
+/// One run of a model (its table `table`, the trial's with the model) and a variant.
+#[allow(clippy::too_many_arguments)]
+fn run_of(
+    p: &Parsed,
+    (mi, ti): (usize, usize),
+    table: &toml::Table,
+    (variant, sub): &(Option<(usize, usize)>, String),
+    path: &Path,
+    dir: &Path,
+    runs_dir: &Path,
+    digests: &mut super::inputs_digest::Digests,
+) -> Result<Run> {
+    let ml = &p.models[mi].0;
+    let ms = table
+        .get("model")
+        .and_then(|v| v.as_str())
+        .unwrap_or_default();
+    let trial = &p.trials[ti];
+    let id = format!("{ml}/{}/{sub}", trial.name);
+    let mut tab = table.clone();
+    tab.insert("name".into(), toml::Value::String(id.clone()));
+    let place = format!("[[trial]] '{}'", trial.name);
+    let mut o =
+        trial_entry(&p.f.baseline, &tab, dir, runs_dir).map_err(|e| refuse(path, &place, e))?;
+    let mut edit = Edit::None;
+    if let Some((vi, ki)) = *variant {
+        let k = &p.variations[vi].variants[ki];
+        if let Some(c) = &k.criterion {
+            o.criterion = c.criterion.clone();
+            o.spec.settings.design = named("design", &c.design, DESIGNS).map_err(|e| {
+                refuse(
+                    path,
+                    &format!("[[variation]] '{}'", p.variations[vi].name),
+                    e,
+                )
+            })?;
+            match myoforce::recruit::Criterion::parse(&c.criterion) {
+                Ok(criterion) => o.spec.settings.criterion = criterion,
+                Err(e) => o.problem = Some(e),
+            }
+        }
+        if let Some(x) = k.shift {
+            o.spec.settings.shift = ShiftSpec::Uniform(x);
+        }
+        edit = k.edit.clone();
+    }
+    let fingerprint = serde_json::to_string(&serde_json::json!({
+        "program": concat!("myoforce ", env!("CARGO_PKG_VERSION")),
+        "inputs": digests.run_inputs(&o.spec).map_err(|e| refuse(path, &place, format!("{e:#}")))?,
+        "model": ms,
+        "trial": toml::Value::Table(tab.clone()).to_string(),
+        "baseline": toml::Value::Table(p.f.baseline.clone()).to_string(),
+        "criterion": o.criterion,
+        "design": format!("{:?}", design_number(o.spec.settings.design)),
+        "shift": shift_text(&o.spec.settings.shift),
+        "edit": edit,
+        "grf": trial.grf,
+    }))?;
+    Ok(Run {
+        id,
+        model: mi,
+        trial: ti,
+        variant: *variant,
+        entry: o,
+        edit,
+        fingerprint,
+    })
+}
+
+/// Every model x trial x variant as a run (a trial of markers first made into its motion and
+/// loads, below `out/prep`).
+fn runs_of(p: &Parsed, path: &Path, dir: &Path, out: &Path) -> Result<Vec<Run>> {
     let runs_dir = out.join("runs");
+    let cases = cases(&p.variations);
     let mut runs = Vec::new();
     let mut digests = super::inputs_digest::Digests::default();
-    for (mi, (ml, ms)) in models.iter().enumerate() {
-        for (ti, ttab) in trial_tables.iter().enumerate() {
+    for (mi, (ml, ms)) in p.models.iter().enumerate() {
+        let ms = ms.as_deref().unwrap_or_default();
+        for (ti, ttab) in p.trial_tables.iter().enumerate() {
             let mut table = ttab.clone();
-            table.insert("model".into(), toml::Value::String(ms.clone()));
-            if let Some(mk) = &trials[ti].markers {
-                if ms.starts_with("builtin:") || ms.starts_with("scaled:") {
-                    bail!(
-                        "{}: trial '{}' has markers, but model '{ml}' is built in: IK needs a model file with markers",
-                        path.display(),
-                        trials[ti].name
-                    );
-                }
+            table.insert("model".into(), toml::Value::String(ms.to_string()));
+            if let Some(mk) = &p.trials[ti].markers {
                 let (motion, loads) =
-                    prepare::trial_inputs(mk, Path::new(ms), ml, &trials[ti].name, dir, out)?;
+                    prepare::trial_inputs(mk, Path::new(ms), ml, &p.trials[ti].name, dir, out)?;
                 table.insert(
                     "motion".into(),
                     toml::Value::String(motion.display().to_string()),
@@ -788,68 +1090,62 @@ pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
                     );
                 }
             }
-            let mut cases: Vec<(Option<(usize, usize)>, String)> = vec![(None, "baseline".into())];
-            for (vi, v) in variations.iter().enumerate() {
-                for (ki, k) in v.variants.iter().enumerate() {
-                    cases.push((Some((vi, ki)), format!("{}/{}", v.name, k.label)));
-                }
-            }
-            for (variant, sub) in cases {
-                let id = format!("{ml}/{}/{sub}", trials[ti].name);
-                let mut tab = table.clone();
-                tab.insert("name".into(), toml::Value::String(id.clone()));
-                let mut o = trial_entry(&f.baseline, &tab, dir, &runs_dir)
-                    .with_context(|| format!("{}: trial '{}'", path.display(), trials[ti].name))?;
-                let mut edit = Edit::None;
-                if let Some((vi, ki)) = variant {
-                    let k = &variations[vi].variants[ki];
-                    if let Some(c) = &k.criterion {
-                        o.criterion = c.criterion.clone();
-                        o.spec.settings.design = named("design", &c.design, DESIGNS)?;
-                        match myoforce::recruit::Criterion::parse(&c.criterion) {
-                            Ok(criterion) => o.spec.settings.criterion = criterion,
-                            Err(e) => o.problem = Some(e),
-                        }
-                    }
-                    if let Some(x) = k.shift {
-                        o.spec.settings.shift = ShiftSpec::Uniform(x);
-                    }
-                    edit = k.edit.clone();
-                }
-                let fingerprint = serde_json::to_string(&serde_json::json!({
-                    "program": concat!("myoforce ", env!("CARGO_PKG_VERSION")),
-                    "inputs": digests.run_inputs(&o.spec)?,
-                    "model": ms,
-                    "trial": toml::Value::Table(tab.clone()).to_string(),
-                    "baseline": toml::Value::Table(f.baseline.clone()).to_string(),
-                    "criterion": o.criterion,
-                    "design": format!("{:?}", design_number(o.spec.settings.design)),
-                    "shift": shift_text(&o.spec.settings.shift),
-                    "edit": edit,
-                    "grf": trials[ti].grf,
-                }))?;
-                runs.push(Run {
-                    id,
-                    model: mi,
-                    trial: ti,
-                    variant,
-                    entry: o,
-                    edit,
-                    fingerprint,
-                });
+            for case in &cases {
+                runs.push(run_of(
+                    p,
+                    (mi, ti),
+                    &table,
+                    case,
+                    path,
+                    dir,
+                    &runs_dir,
+                    &mut digests,
+                )?);
             }
         }
     }
+    Ok(runs)
+}
+
+/// Reads a study file (`text` from `path`; `dir` resolves its relative paths) and expands it
+/// into runs with their result folders below `out`. A problem of the file itself (an unknown
+/// key, subject, criterion, a missing file, ...) is refused ([`refuse`]) before anything is
+/// made; the scaled models, EMG envelopes and IK motions are made below `out/prep`.
+pub fn parse(text: &str, path: &Path, dir: &Path, out: &Path) -> Result<Study> {
+    let mut p = read(text, path, dir)?;
+    prepare_models_and_emg(&mut p, path, dir, out)?;
+    let runs = runs_of(&p, path, dir, out)?;
+    let baseline = CriterionRow {
+        criterion: p
+            .f
+            .baseline
+            .get("criterion")
+            .and_then(|v| v.as_str())
+            .unwrap_or("quadratic")
+            .to_string(),
+        design: p
+            .f
+            .baseline
+            .get("design")
+            .and_then(|v| v.as_str())
+            .unwrap_or("activation")
+            .to_string(),
+    };
+    let models = p
+        .models
+        .into_iter()
+        .map(|(l, m)| (l, m.unwrap_or_default()))
+        .collect();
     Ok(Study {
-        title: f.title.unwrap_or_else(|| path.display().to_string()),
-        joint: f.joint,
+        title: p.f.title.unwrap_or_else(|| path.display().to_string()),
+        joint: p.f.joint,
         models,
-        trials,
-        variations,
+        trials: p.trials,
+        variations: p.variations,
         runs,
         baseline,
-        orthoload: f.orthoload.map(|p| dir.join(p)),
-        knee: f.knee,
+        orthoload: p.f.orthoload.map(|o| dir.join(o)),
+        knee: p.f.knee,
     })
 }
 
