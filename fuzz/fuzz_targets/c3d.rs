@@ -20,7 +20,10 @@ fuzz_target!(|data: &[u8]| {
             assert_eq!(n, m.n_frames() * c.analog.samples_per_frame);
             for options in [
                 PlateOptions::default(),
-                PlateOptions { threshold_n: 20.0, lowpass_hz: Some(6.0) },
+                PlateOptions {
+                    threshold_n: 20.0,
+                    lowpass_hz: Some(6.0),
+                },
             ] {
                 match plate_loads(&c, &options) {
                     Ok(loads) => assert!(loads.iter().all(|l| l.force_n.len() == n)),

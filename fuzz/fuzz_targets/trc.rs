@@ -16,8 +16,11 @@ fuzz_target!(|data: &[u8]| {
             assert_eq!(t.frame_numbers.len(), t.n_frames());
             // what the writer writes, the reader reads (names with tabs or line breaks
             // cannot be written and are not read)
-            let again = trc::parse(&trc::to_text(&t, "x.trc", LengthUnit::Metre), Path::new("x.trc"))
-                .unwrap_or_else(|e| panic!("written table not read back: {e}"));
+            let again = trc::parse(
+                &trc::to_text(&t, "x.trc", LengthUnit::Metre),
+                Path::new("x.trc"),
+            )
+            .unwrap_or_else(|e| panic!("written table not read back: {e}"));
             assert_eq!(again.n_frames(), t.n_frames());
             assert_eq!(again.names, t.names);
         }

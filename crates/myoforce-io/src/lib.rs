@@ -4,6 +4,7 @@
 
 pub mod builtin;
 pub mod c3d;
+pub mod csv_table;
 pub mod force_plates;
 pub mod grf;
 pub mod markers;

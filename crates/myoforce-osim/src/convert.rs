@@ -918,7 +918,7 @@ fn add_muscles(
                 return Err(OsimError::Element {
                     path: model.source.clone(),
                     line: m.line,
-                    element: component,
+                    element: format!("<{} name=\"{}\">", m.type_name, m.name),
                     problem: format!("{e} (OpenSim refuses this muscle too); fix the property"),
                 });
             }

@@ -141,7 +141,13 @@ pub(crate) fn tool_node<'a, 'i>(xml: &'a Xml<'i>, tag: &str) -> Result<Node<'a, 
 /// Reads an InverseKinematicsTool setup file.
 pub fn read_ik_setup(path: &Path) -> Result<IkSetup, OsimError> {
     let text = read_text(path)?;
-    let xml = Xml::parse(&text, path)?;
+    parse_ik_setup(&text, path)
+}
+
+/// Parses InverseKinematicsTool setup text; `path` names it in errors and its relative
+/// paths are relative to its folder.
+pub fn parse_ik_setup(text: &str, path: &Path) -> Result<IkSetup, OsimError> {
+    let xml = Xml::parse(text, path)?;
     let tool = tool_node(&xml, "InverseKinematicsTool")?;
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     let time_range = match xml.numbers(tool, "time_range")? {
@@ -183,7 +189,12 @@ pub fn read_ik_setup(path: &Path) -> Result<IkSetup, OsimError> {
 /// MarkerPlacer, or `<OpenSimDocument><IKTaskSet>`.
 pub fn read_task_set_file(path: &Path) -> Result<Vec<IkTask>, OsimError> {
     let text = read_text(path)?;
-    let xml = Xml::parse(&text, path)?;
+    parse_task_set_file(&text, path)
+}
+
+/// Parses the text of a file holding an `IKTaskSet`; `path` names it in errors.
+pub fn parse_task_set_file(text: &str, path: &Path) -> Result<Vec<IkTask>, OsimError> {
+    let xml = Xml::parse(text, path)?;
     let root = xml.doc.root_element();
     for node in root.descendants().filter(|n| n.is_element()) {
         if child(node, "IKTaskSet").is_some() {

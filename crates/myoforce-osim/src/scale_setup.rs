@@ -117,7 +117,13 @@ fn measurement(xml: &Xml, m: roxmltree::Node) -> Result<Measurement, OsimError> 
 /// Reads a ScaleTool setup file.
 pub fn read_scale_setup(path: &Path) -> Result<ScaleSetup, OsimError> {
     let text = read_text(path)?;
-    let xml = Xml::parse(&text, path)?;
+    parse_scale_setup(&text, path)
+}
+
+/// Parses ScaleTool setup text; `path` names it in errors and its relative paths are
+/// relative to its folder.
+pub fn parse_scale_setup(text: &str, path: &Path) -> Result<ScaleSetup, OsimError> {
+    let xml = Xml::parse(text, path)?;
     let tool = tool_node(&xml, "ScaleTool")?;
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     let (model_file, marker_set_file) = match child(tool, "GenericModelMaker") {

@@ -110,7 +110,13 @@ pub fn tool_name(path: &Path) -> Result<String, OsimError> {
 /// Reads a setup file.
 pub fn read_tool_setup(path: &Path) -> Result<ToolSetup, OsimError> {
     let text = read_text(path)?;
-    let xml = Xml::parse(&text, path)?;
+    parse_tool_setup(&text, path)
+}
+
+/// Parses setup text; `path` names it in errors and its relative paths are relative to its
+/// folder.
+pub fn parse_tool_setup(text: &str, path: &Path) -> Result<ToolSetup, OsimError> {
+    let xml = Xml::parse(text, path)?;
     let root = xml.doc.root_element();
     let tool = if root.tag_name().name() == "OpenSimDocument" {
         elements(root).next().ok_or_else(|| {

@@ -7,6 +7,8 @@ use myoforce_osim::loads::parse_external_loads;
 use myoforce_osim::parse_model;
 use std::path::Path;
 
+mod common;
+
 fn has_all(text: &str, parts: &[&str]) {
     for p in parts {
         assert!(text.contains(p), "'{p}' missing from: {text}");
@@ -110,4 +112,38 @@ fn nested_multiplier_functions_are_bounded() {
         )
     );
     parse_model(&text, Path::new("one.osim")).unwrap();
+}
+
+/// Found by the `osim` target (a Millard muscle's ForceVelocityCurve with isometric_slope
+/// 0): the muscle's refusal named the element as `Millard2012EquilibriumMuscle 'name'`, not
+/// as the element (`<Tag name="...">`) every other element error names.
+#[test]
+fn a_refused_muscle_physiology_names_the_element() {
+    let Some(file) = common::data("osm-Gait10dof18musc/gait10dof18musc.osim") else {
+        return;
+    };
+    let text = std::fs::read_to_string(&file).unwrap();
+    let text = text.replacen(
+        "<isometric_slope>5</isometric_slope>",
+        "<isometric_slope>0</isometric_slope>",
+        1,
+    );
+    let tree = parse_model(&text, Path::new("slope.osim")).unwrap();
+    let e = myoforce_osim::convert(&tree, &myoforce_osim::ConversionOptions::default())
+        .err()
+        .expect("a muscle OpenSim refuses");
+    match &e {
+        myoforce_osim::OsimError::Element { element, line, .. } => {
+            assert!(
+                element.starts_with("<Millard2012EquilibriumMuscle name=\""),
+                "{e}"
+            );
+            assert!(*line > 1, "{e}");
+        }
+        _ => panic!("not an element error: {e}"),
+    }
+    has_all(
+        &e.to_string(),
+        &["slope.osim", "isometric_slope 0 must exceed 1"],
+    );
 }

@@ -82,39 +82,12 @@ pub struct KneeSeries {
 
 pub const COMPONENTS: [&str; 3] = ["total", "medial", "lateral"];
 
-/// Reads a comma-separated table with a header line; empty trailing fields are ignored.
+/// Reads a comma-separated table with a header line (`myoforce_io::csv_table`).
 pub(super) fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    // lines end in \n, \r\n or a bare \r (the Grand Challenge squat's file)
-    let mut lines = text.split(['\n', '\r']);
-    let header: Vec<String> = lines
-        .next()
-        .with_context(|| format!("{}: empty file", path.display()))?
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .filter(|s| !s.is_empty())
-        .collect();
-    let mut cols = vec![Vec::new(); header.len()];
-    for (i, l) in lines.enumerate() {
-        if l.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = l.split(',').collect();
-        for (k, col) in cols.iter_mut().enumerate() {
-            let s = fields.get(k).map(|s| s.trim()).unwrap_or("");
-            let v: f64 = s.parse().map_err(|_| {
-                anyhow::anyhow!(
-                    "{}, line {}: column '{}' is '{s}', not a number",
-                    path.display(),
-                    i + 2,
-                    header[k]
-                )
-            })?;
-            col.push(v);
-        }
-    }
-    Ok((header, cols))
+    let t = myoforce_io::csv_table::parse(&text, path)?;
+    Ok((t.header, t.columns))
 }
 
 /// The measured total, medial and lateral knee force (N).

@@ -896,6 +896,21 @@ fn variations_of(f: &StudyFile, path: &Path) -> Result<Vec<Variation>> {
         let (name, kind, vs) = variants(v).map_err(|e| refuse(path, "[[variation]]", e))?;
         let place = format!("[[variation]] '{name}'");
         check_label("variation", &name).map_err(|e| refuse(path, &place, e))?;
+        if vs.is_empty() {
+            let lists = match v {
+                VariationSpec::Criteria { .. } => "rows",
+                VariationSpec::Shift { .. } => "values",
+                VariationSpec::GrfScale { .. } | VariationSpec::Pcsa { .. } => "factors",
+                VariationSpec::GrfComponent { .. } => "components or factors",
+                VariationSpec::MusclePoint { .. } => "axes or offsets_m",
+                VariationSpec::SigmaMax { .. } => "values_pa",
+            };
+            return Err(refuse(
+                path,
+                &place,
+                format!("{lists} = []: the variation has no variants; give at least one value"),
+            ));
+        }
         if variations.iter().any(|x| x.name == name) || name == "baseline" {
             return Err(refuse(
                 path,
