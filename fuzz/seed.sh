@@ -8,7 +8,8 @@ cd "$(dirname "$0")/.."
 DATA=../shared/data
 OUT=target/fuzz-corpus
 [ -d "$DATA" ] || { echo "skipped: $DATA is absent"; exit 0; }
-mkdir -p "$OUT/osim" "$OUT/storage" "$OUT/external_loads" "$OUT/model_toml" "$OUT/actuators" "$OUT/c3d" "$OUT/trc"
+mkdir -p "$OUT/osim" "$OUT/storage" "$OUT/external_loads" "$OUT/model_toml" "$OUT/actuators" "$OUT/c3d" "$OUT/trc" \
+  "$OUT/setups" "$OUT/marker_set" "$OUT/csv_table"
 SEP='
 %%%% data file %%%%'
 n=0
@@ -60,6 +61,19 @@ find "$DATA" -name '*.c3d' | sort | while read -r f; do
   n=$((n + 1)); python3 fuzz/shrink_c3d.py "$f" "$OUT/c3d/seed_$n.c3d" 8 || true
   n=$((n + 1)); python3 fuzz/shrink_c3d.py "$f" "$OUT/c3d/one_$n.c3d" 1 || true
 done
-for t in osim storage external_loads model_toml actuators c3d trc; do
+# OpenSim tool setups (and IKTaskSet files), marker sets: the data's and the repository's
+grep -lE '<(AnalyzeTool|InverseDynamicsTool|InverseKinematicsTool|ScaleTool|IKTaskSet)' -r "$DATA" models \
+  --include='*.xml' | sort | while read -r f; do
+  n=$((n + 1)); cp "$f" "$OUT/setups/seed_$n.xml"
+done
+grep -l '<MarkerSet' -r "$DATA" models --include='*.xml' | sort | while read -r f; do
+  n=$((n + 1)); cp "$f" "$OUT/marker_set/seed_$n.xml"
+done
+# CSV tables (knee forces, EMG) cut to 200 lines, and with bare \r line ends
+find "$DATA" -name '*.csv' | sort | while read -r f; do
+  n=$((n + 1)); head -n 200 "$f" > "$OUT/csv_table/seed_$n.csv"
+  n=$((n + 1)); head -n 40 "$f" | tr '\n' '\r' > "$OUT/csv_table/cr_$n.csv"
+done
+for t in osim storage external_loads model_toml actuators c3d trc setups marker_set csv_table; do
   echo "$t: $(ls "$OUT/$t" | wc -l) files, $(du -sh "$OUT/$t" | cut -f1)"
 done

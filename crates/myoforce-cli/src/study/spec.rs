@@ -1275,6 +1275,87 @@ mod tests {
         assert!(err.contains("'plate' is not an external load"), "{err}");
     }
 
+    /// The study reader has no fuzz target (it is in the command's crate, which has no
+    /// library); instead random edits of the repository's study files (deletions, repeated
+    /// lines, inserted TOML tokens), read as `study` reads them before anything is made: each
+    /// is read or refused with the file's name, never a panic.
+    #[test]
+    fn edited_study_files_are_read_or_refused_never_a_panic() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/studies");
+        let tokens = [
+            "[",
+            "]",
+            "=",
+            "\"",
+            "\n",
+            ",",
+            "0",
+            "-1",
+            "1e309",
+            "nan",
+            "inf",
+            "{",
+            "}",
+            "[[trial]]\nname = \"WN\"\n",
+            "[[variation]]\n",
+            "kind = \"shift\"\n",
+            "values = []\n",
+            "name = \"baseline\"\n",
+            "models = []\n",
+            "point = 0\n",
+            "x_axis = 3\n",
+            "grf = 1\n",
+            "[knee]\n",
+            "emg_raw = {}\n",
+            "\u{e9}",
+        ];
+        let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = move |n: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % n.max(1) as u64) as usize
+        };
+        let (mut read_ok, mut refused) = (0, 0);
+        for name in ["chapter3", "gait2392", "knee-gc4"] {
+            let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
+            for _ in 0..400 {
+                let mut t: Vec<char> = text.chars().collect();
+                for _ in 0..1 + next(4) {
+                    let at = next(t.len() + 1);
+                    match next(3) {
+                        0 => {
+                            let end = (at + 1 + next(40)).min(t.len());
+                            t.drain(at.min(end)..end);
+                        }
+                        1 => {
+                            let tok = tokens[next(tokens.len())];
+                            t.splice(at..at, tok.chars());
+                        }
+                        _ => {
+                            let line: String = t[at..].iter().take_while(|c| **c != '\n').collect();
+                            t.splice(at..at, format!("{line}\n").chars());
+                        }
+                    }
+                }
+                let edited: String = t.into_iter().collect();
+                match read(&edited, Path::new("edited.toml"), &dir) {
+                    Ok(_) => read_ok += 1,
+                    Err(e) => {
+                        let m = format!("{e:#}");
+                        assert!(m.starts_with("edited.toml: "), "{m}\n{edited}");
+                        refused += 1;
+                    }
+                }
+            }
+        }
+        // both outcomes occur: the edits are neither all harmless nor all fatal
+        assert!(
+            read_ok > 50 && refused > 50,
+            "{read_ok} read, {refused} refused"
+        );
+    }
+
     #[test]
     fn tab3_3_has_seven_rows() {
         let rows = tab3_3_rows();
