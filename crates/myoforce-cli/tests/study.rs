@@ -701,3 +701,78 @@ fn edited_inputs_are_run_again() {
     assert!(run("unchanged again").0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Piped (stderr not a terminal), a study prints a line per run finished (it printed nothing
+/// while it worked), and the conversion notes that every run of an .osim model gives once each,
+/// with the number of runs (they were printed once per run, 17 times for gait2392).
+#[test]
+fn piped_a_study_prints_each_run_and_its_warnings_once() {
+    let d = "osm-JointReactionTutorial-gait2392";
+    let Some(model) = common::data(format!("{d}/subject01_simbody_adjusted_StaticOp.osim")) else {
+        return;
+    };
+    let f = |n: &str| model.parent().unwrap().join(n).display().to_string();
+    let dir = temp_dir("piped");
+    let spec = dir.join("piped.toml");
+    std::fs::write(
+        &spec,
+        format!(
+            "joint = \"hip_r\"\nmodels = [{{ name = \"s01\", path = \"{}\" }}]\n\
+             [baseline]\nfrom = 0.5\nto = 0.6\nstep = 10\n[[trial]]\nname = \"walk1\"\n\
+             motion = \"{}\"\nexternal_loads = \"{}\"\nactuators = \"{}\"\n\
+             grf = [\"right_foot\", \"left_foot\"]\n\
+             [[variation]]\nkind = \"shift\"\nname = \"shift\"\nvalues = [0.0, 0.01]\n",
+            model.display(),
+            f("subject01_walk1_Kinematics.sto"),
+            f("foot_floor_loads.xml"),
+            f("gait2392_SO_weak_Residual_Actuators.xml"),
+        ),
+    )
+    .unwrap();
+    let (code, _, err) = study_in(&spec, &dir.join("out"));
+    assert_eq!(code, Some(0), "{err}");
+    for id in [
+        "s01/walk1/baseline",
+        "s01/walk1/shift/xs=0",
+        "s01/walk1/shift/xs=0.01",
+    ] {
+        let line = format!("run {id}: done in ");
+        assert_eq!(err.matches(&line).count(), 1, "{line}\n{err}");
+    }
+    let notes: Vec<&str> = err.lines().filter(|l| l.starts_with("note: ")).collect();
+    assert!(!notes.is_empty(), "{err}");
+    for n in &notes {
+        assert_eq!(
+            err.matches(*n).count(),
+            1,
+            "printed more than once: {n}\n{err}"
+        );
+        assert!(n.ends_with(" (3 runs)"), "{n}");
+    }
+}
+
+/// The built-in gait2392 study finds the data folder when it runs (its path was fixed when the
+/// program was built): here MYOFORCE_DATA names an empty folder, and the study says which
+/// file it looked for there, before anything is made.
+#[test]
+fn a_builtin_study_reads_the_data_folder_it_is_given() {
+    let dir = temp_dir("builtin_data");
+    let data = dir.join("data");
+    std::fs::create_dir_all(&data).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_myoforce"))
+        .args(["study", "--builtin", "gait2392", "--out"])
+        .arg(dir.join("out"))
+        .env("MYOFORCE_DATA", &data)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    let want =
+        data.join("osm-JointReactionTutorial-gait2392/subject01_simbody_adjusted_StaticOp.osim");
+    assert!(err.contains(&want.display().to_string()), "{err}");
+    assert!(
+        err.contains("models/studies/gait2392.toml: models:"),
+        "{err}"
+    );
+    assert!(!dir.join("out").exists());
+}
