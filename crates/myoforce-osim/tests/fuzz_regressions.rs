@@ -129,9 +129,9 @@ fn a_refused_muscle_physiology_names_the_element() {
         1,
     );
     let tree = parse_model(&text, Path::new("slope.osim")).unwrap();
-    let e = myoforce_osim::convert(&tree, &myoforce_osim::ConversionOptions::default())
-        .err()
-        .expect("a muscle OpenSim refuses");
+    let Err(e) = myoforce_osim::convert(&tree, &myoforce_osim::ConversionOptions::default()) else {
+        panic!("a muscle OpenSim refuses was converted");
+    };
     match &e {
         myoforce_osim::OsimError::Element { element, line, .. } => {
             assert!(

@@ -29,8 +29,16 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
+/// A built-in study: its name, its file's text and the files beside it that it names (path
+/// relative to models/studies, text).
+type BuiltinStudy = (
+    &'static str,
+    &'static str,
+    &'static [(&'static str, &'static str)],
+);
+
 /// The built-in study files (models/studies) and the files beside them that they name.
-const BUILTIN: [(&str, &str, &[(&str, &str)]); 3] = [
+const BUILTIN: [BuiltinStudy; 3] = [
     (
         "chapter3",
         include_str!("../../../../models/studies/chapter3.toml"),
