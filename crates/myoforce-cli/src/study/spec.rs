@@ -564,7 +564,8 @@ fn variants(v: &VariationSpec) -> Result<(String, &'static str, Vec<Variant>)> {
 /// A problem of the study file (`path`) refused before anything runs (exit 2), at `place`
 /// (`models`, `[[trial]] 'WN'`, `[[variation]] 'p'`, ...).
 pub fn refuse(path: &Path, place: &str, problem: impl std::fmt::Display) -> anyhow::Error {
-    crate::Refused(format!("{}: {place}: {problem}", path.display())).into()
+    // `#`: an anyhow error with its causes
+    crate::Refused(format!("{}: {place}: {problem:#}", path.display())).into()
 }
 
 /// An input file named by the study at `place` (its key `key`), which must exist.
