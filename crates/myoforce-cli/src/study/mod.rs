@@ -250,6 +250,57 @@ fn warnings_once(per_run: &[&[String]]) -> String {
     s
 }
 
+/// The runs `todo` on `pool`, with a progress bar on a terminal (piped: a line per run
+/// finished) and, when they are done, their warnings once each; per run its index, its result
+/// and its warnings.
+fn run_all(
+    study: &Study,
+    todo: &[usize],
+    pool: &rayon::ThreadPool,
+) -> Vec<(usize, Result<RunRecord>, Vec<String>)> {
+    let bar = ProgressBar::new(todo.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let n_finished = AtomicUsize::new(0);
+    let fresh: Vec<(usize, Result<RunRecord>, Vec<String>)> = pool.install(|| {
+        todo.par_iter()
+            .map(|&i| {
+                let started = Instant::now();
+                let mut warnings = Vec::new();
+                let r = run_one(study, &study.runs[i], &mut warnings);
+                let k = n_finished.fetch_add(1, Ordering::Relaxed) + 1;
+                let id = &study.runs[i].id;
+                let line = match &r {
+                    Err(e) => Some(format!("run {id}: failed: {e:#}")),
+                    // piped, one line per run finished (no bar is drawn)
+                    Ok(_) if bar.is_hidden() => Some(format!(
+                        "run {id}: done in {:.1} s ({k} of {})",
+                        started.elapsed().as_secs_f64(),
+                        todo.len()
+                    )),
+                    Ok(_) => None,
+                };
+                if let Some(line) = line {
+                    if bar.is_hidden() {
+                        eprintln!("{line}");
+                    } else {
+                        bar.println(line);
+                    }
+                }
+                bar.set_message(id.clone());
+                bar.inc(1);
+                (i, r, warnings)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let per_run: Vec<&[String]> = fresh.iter().map(|f| f.2.as_slice()).collect();
+    eprint!("{}", warnings_once(&per_run));
+    fresh
+}
+
 /// `myoforce study`.
 pub fn run(
     spec_path: Option<&Path>,
@@ -302,11 +353,6 @@ pub fn run(
         .filter(|&i| done[i].is_none())
         .collect();
     let n_resumed = study.runs.len() - todo.len();
-    let bar = ProgressBar::new(todo.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
     if n_resumed > 0 {
         eprintln!(
             "{}: {n_resumed} of {} runs already finished, not redone",
@@ -314,41 +360,7 @@ pub fn run(
             study.runs.len()
         );
     }
-    let n_finished = AtomicUsize::new(0);
-    let fresh: Vec<(usize, Result<RunRecord>, Vec<String>)> = pool.install(|| {
-        todo.par_iter()
-            .map(|&i| {
-                let started = Instant::now();
-                let mut warnings = Vec::new();
-                let r = run_one(&study, &study.runs[i], &mut warnings);
-                let k = n_finished.fetch_add(1, Ordering::Relaxed) + 1;
-                let id = &study.runs[i].id;
-                let line = match &r {
-                    Err(e) => Some(format!("run {id}: failed: {e:#}")),
-                    // piped, one line per run finished (no bar is drawn)
-                    Ok(_) if bar.is_hidden() => Some(format!(
-                        "run {id}: done in {:.1} s ({k} of {})",
-                        started.elapsed().as_secs_f64(),
-                        todo.len()
-                    )),
-                    Ok(_) => None,
-                };
-                if let Some(line) = line {
-                    if bar.is_hidden() {
-                        eprintln!("{line}");
-                    } else {
-                        bar.println(line);
-                    }
-                }
-                bar.set_message(id.clone());
-                bar.inc(1);
-                (i, r, warnings)
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
-    let per_run: Vec<&[String]> = fresh.iter().map(|f| f.2.as_slice()).collect();
-    eprint!("{}", warnings_once(&per_run));
+    let fresh = run_all(&study, &todo, &pool);
     let mut records: Vec<Option<RunRecord>> = done;
     let mut errors: Vec<Option<String>> = vec![None; study.runs.len()];
     for (i, r, _) in fresh {

@@ -937,11 +937,39 @@ fn variations_of(f: &StudyFile, path: &Path) -> Result<Vec<Variation>> {
     Ok(variations)
 }
 
+/// The `[knee]` table's numbers checked (its names are checked on the model, check.rs).
+fn check_knee(k: &KneeSpec, path: &Path) -> Result<()> {
+    let problem = if k.long_axis > 1 {
+        format!(
+            "long_axis = {}: the child's long axis is 0 (x) or 1 (y); z is the medio-lateral axis (lateral_z)",
+            k.long_axis
+        )
+    } else if !(k.spacing_m.is_finite() && k.spacing_m > 0.0) {
+        format!(
+            "spacing_m = {}: give the contact points' spacing in m (> 0)",
+            k.spacing_m
+        )
+    } else if k.lateral_z != 1.0 && k.lateral_z != -1.0 {
+        format!(
+            "lateral_z = {}: 1 where the child's z axis points laterally (a right knee), -1 where medially",
+            k.lateral_z
+        )
+    } else if let Some(w) = k.body_weight_n.filter(|w| !(w.is_finite() && *w > 0.0)) {
+        format!("body_weight_n = {w}: give the body weight in N (> 0)")
+    } else {
+        return Ok(());
+    };
+    Err(refuse(path, "[knee]", problem))
+}
+
 /// Reads and checks the study file; nothing is made or run.
 fn read(text: &str, path: &Path, dir: &Path) -> Result<Parsed> {
     let f: StudyFile =
         toml::from_str(text).map_err(|e| crate::Refused(format!("{}: {e}", path.display())))?;
     check_lists(&f, path)?;
+    if let Some(k) = &f.knee {
+        check_knee(k, path)?;
+    }
     let models = models_of(&f, path, dir)?;
     let mut trials = Vec::new();
     let mut trial_tables = Vec::new();
