@@ -162,7 +162,7 @@ fn sibling_prefixes(name: &str) -> [String; 2] {
 
 /// Whether process `pid` is running (where `/proc` tells; elsewhere assumed so, and nothing
 /// is removed).
-fn alive(pid: u32) -> bool {
+pub(crate) fn alive(pid: u32) -> bool {
     let proc = Path::new("/proc");
     !proc.join("self").exists() || proc.join(pid.to_string()).exists()
 }

@@ -495,9 +495,48 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     })
 }
 
+/// Removes the temporary files of [`write_atomic`] (`.NAME.tmpPID`) in `dir` that processes no
+/// longer running left (a killed writer's); the number removed.
+pub fn remove_stale_temp_files(dir: &Path) -> std::io::Result<usize> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(0);
+    };
+    let mut removed = 0;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let pid = name
+            .strip_prefix('.')
+            .and_then(|n| n.rsplit_once(".tmp"))
+            .and_then(|(_, pid)| pid.parse::<u32>().ok());
+        let stale =
+            pid.is_some_and(|p| p != std::process::id() && !crate::results_folder::alive(p));
+        if stale && e.path().is_file() {
+            std::fs::remove_file(e.path())?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stale_temp_files_are_removed_and_others_kept() {
+        let d = std::env::temp_dir().join(format!("myoforce-stale-tmp-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        // a pid above Linux's pid_max: no such process
+        let dead = d.join(".summary.json.tmp4194305");
+        let mine = d.join(format!(".summary.json.tmp{}", std::process::id()));
+        let other = d.join(".hidden");
+        for f in [&dead, &mine, &other] {
+            std::fs::write(f, "x").unwrap();
+        }
+        assert_eq!(remove_stale_temp_files(&d).unwrap(), 1);
+        assert!(!dead.exists() && mine.exists() && other.exists());
+        std::fs::remove_dir_all(&d).unwrap();
+    }
 
     #[test]
     fn round_trip() {

@@ -344,6 +344,11 @@ pub fn run(
     let study = spec::parse(&text, &path, &dir, &out)?;
     check::check(&study, &path, &out)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    // what a killed study left half written (its runs' folders are whole or absent)
+    for d in [out.clone(), out.join("tables")] {
+        myoforce_io::storage::remove_stale_temp_files(&d)
+            .with_context(|| format!("removing stale files in {}", d.display()))?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
         .build()
