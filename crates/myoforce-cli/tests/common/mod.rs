@@ -27,10 +27,14 @@ pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// Every file under `dir`, relative to it, sorted.
+/// Every file under `dir`, relative to it, sorted (none where `dir` is absent: a command
+/// killed before it made its folder, e.g. a study still checking its file).
 pub fn files(dir: &Path) -> Vec<PathBuf> {
     let mut v = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
+    if !dir.exists() {
+        return v;
+    }
     while let Some(d) = stack.pop() {
         for e in std::fs::read_dir(&d).unwrap() {
             let p = e.unwrap().path();
