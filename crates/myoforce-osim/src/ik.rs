@@ -234,26 +234,7 @@ pub fn ik_trial(
         })
         .collect();
     let initial = (0..model.coordinates.len()).map(default_of).collect();
-    let n = data.times.len();
-    if n == 0 {
-        return Err(problem_err("has no frames".into()));
-    }
-    let (first_frame, last_frame) = match time_range {
-        None => (0, n - 1),
-        Some([t0, t1]) => {
-            // OpenSim: the range clipped to the data, then the nearest rows
-            let t0 = t0.max(data.times[0]);
-            let t1 = t1.min(data.times[n - 1]);
-            if t1 < t0 {
-                return Err(problem_err(format!(
-                    "the time range ends ({t1} s) before it starts ({t0} s) within the data's {} to {} s",
-                    data.times[0],
-                    data.times[n - 1]
-                )));
-            }
-            (nearest_row(data.times, t0), nearest_row(data.times, t1))
-        }
-    };
+    let (first_frame, last_frame) = frame_range(data.times, time_range).map_err(problem_err)?;
     Ok(IkTrial {
         problem: IkProblem {
             markers,
@@ -267,6 +248,31 @@ pub fn ik_trial(
         last_frame,
         notes,
         from_file,
+    })
+}
+
+/// The first and last rows of `times` the IK solves: all of them, or OpenSim's: the range
+/// clipped to the data, then the nearest rows.
+fn frame_range(times: &[f64], time_range: Option<[f64; 2]>) -> Result<(usize, usize), String> {
+    let n = times.len();
+    if n == 0 {
+        return Err("has no frames".into());
+    }
+    Ok(match time_range {
+        None => (0, n - 1),
+        Some([t0, t1]) => {
+            // OpenSim: the range clipped to the data, then the nearest rows
+            let t0 = t0.max(times[0]);
+            let t1 = t1.min(times[n - 1]);
+            if t1 < t0 {
+                return Err(format!(
+                    "the time range ends ({t1} s) before it starts ({t0} s) within the data's {} to {} s",
+                    times[0],
+                    times[n - 1]
+                ));
+            }
+            (nearest_row(times, t0), nearest_row(times, t1))
+        }
     })
 }
 

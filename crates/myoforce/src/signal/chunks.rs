@@ -12,10 +12,9 @@
 //! [`WINDOW_PAD`] knots it is far below rounding, and what differs is the rounding of a
 //! different elimination (measured: at most a few units in the 15th digit of q', q'').
 
-use super::differences::central_differences;
 use super::drivers::{
     drive_dependents, prepare, select_frames, without_repeated_samples, CoordinateSeries,
-    Derivatives, DriverError, DriverOptions, Drivers,
+    Derivatives, DriverError, DriverOptions, Drivers, KnotDerivatives,
 };
 use super::spline::QuinticFit;
 use crate::model::Model;
@@ -200,8 +199,7 @@ impl Windowed<'_> {
         let window = first.saturating_sub(self.pad)..(last + self.pad + 1).min(n);
         let t = &self.series.times[window.clone()];
         let m = t.len();
-        let (mut d0, mut d1, mut d2) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-        let mut scratch = vec![0.0; 2 * m];
+        let mut knots = KnotDerivatives::new(m, self.derivatives);
         let mut fit: Option<QuinticFit> = None;
         for (c, coord) in model.coordinates.iter().enumerate() {
             if let Some(v) = coord.locked_value {
@@ -218,31 +216,14 @@ impl Windowed<'_> {
                 coordinate: coord.name.clone(),
                 error,
             };
-            match self.derivatives {
-                Derivatives::Central => {
-                    d0.copy_from_slice(y);
-                    central_differences(t, y, &mut d1, &mut d2).map_err(sig)?;
-                }
-                Derivatives::Spline | Derivatives::OpenSim => {
-                    if fit.is_none() {
-                        fit = Some(QuinticFit::new(t).map_err(sig)?);
-                    }
-                    let fit = fit.as_ref().expect("fitted above");
-                    fit.spline(y)
-                        .map_err(sig)?
-                        .eval_at_knots(&mut d0, &mut d1, &mut d2);
-                    if self.derivatives == Derivatives::OpenSim {
-                        let speeds = fit.spline(&d1).map_err(sig)?;
-                        let (values, curvature) = scratch.split_at_mut(m);
-                        speeds.eval_at_knots(values, &mut d2, curvature);
-                    }
-                }
-            }
+            knots
+                .differentiate(self.derivatives, t, y, &mut fit)
+                .map_err(sig)?;
             for (f, &i) in selected.iter().enumerate() {
                 let i = i - window.start;
-                out.q[f * nc + c] = d0[i];
-                out.qd[f * nc + c] = d1[i];
-                out.qdd[f * nc + c] = d2[i];
+                out.q[f * nc + c] = knots.q[i];
+                out.qd[f * nc + c] = knots.qd[i];
+                out.qdd[f * nc + c] = knots.qdd[i];
             }
         }
         drive_dependents(model, nc, &mut out.q, &mut out.qd, &mut out.qdd);

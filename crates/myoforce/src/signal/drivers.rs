@@ -327,14 +327,7 @@ fn prepare_samples(
     let mut qd = vec![0.0; nf * nc];
     let mut qdd = vec![0.0; nf * nc];
     let mut y = vec![0.0; n];
-    let mut d0 = vec![0.0; ng];
-    let mut d1 = vec![0.0; ng];
-    let mut d2 = vec![0.0; ng];
-    let mut scratch = if opts.derivatives == Derivatives::OpenSim {
-        vec![0.0; 2 * ng]
-    } else {
-        Vec::new()
-    };
+    let mut knots = KnotDerivatives::new(ng, opts.derivatives);
     let mut fit: Option<QuinticFit> = None;
     for (c, coord) in model.coordinates.iter().enumerate() {
         if let Some(v) = coord.locked_value {
@@ -387,32 +380,13 @@ fn prepare_samples(
             }
             (None, _) => &y,
         };
-        match opts.derivatives {
-            Derivatives::Central => {
-                d0.copy_from_slice(y);
-                central_differences(grid, y, &mut d1, &mut d2).map_err(sig)?;
-            }
-            Derivatives::Spline | Derivatives::OpenSim => {
-                // one factorization for every coordinate (the system depends on the times)
-                if fit.is_none() {
-                    fit = Some(QuinticFit::new(grid).map_err(sig)?);
-                }
-                let fit = fit.as_ref().expect("fitted above");
-                fit.spline(y)
-                    .map_err(sig)?
-                    .eval_at_knots(&mut d0, &mut d1, &mut d2);
-                if opts.derivatives == Derivatives::OpenSim {
-                    // udot: the slope of the spline through the speed samples
-                    let speeds = fit.spline(&d1).map_err(sig)?;
-                    let (values, curvature) = scratch.split_at_mut(ng);
-                    speeds.eval_at_knots(values, &mut d2, curvature);
-                }
-            }
-        }
+        knots
+            .differentiate(opts.derivatives, grid, y, &mut fit)
+            .map_err(sig)?;
         for (f, &i) in selected.iter().enumerate() {
-            q[f * nc + c] = d0[i];
-            qd[f * nc + c] = d1[i];
-            qdd[f * nc + c] = d2[i];
+            q[f * nc + c] = knots.q[i];
+            qd[f * nc + c] = knots.qd[i];
+            qdd[f * nc + c] = knots.qdd[i];
         }
     }
     drive_dependents(model, nc, &mut q, &mut qd, &mut qdd);
@@ -521,6 +495,65 @@ pub fn drive_dependents(model: &Model, n: usize, q: &mut [f64], qd: &mut [f64], 
             q[d] = v;
             qd[d] = d1 * qd[i];
             qdd[d] = d2 * qd[i] * qd[i] + d1 * qdd[i];
+        }
+    }
+}
+
+/// One coordinate's q, q' and q'' at the samples (knots) of a grid, and the scratch the
+/// OpenSim derivatives need.
+pub(crate) struct KnotDerivatives {
+    pub(crate) q: Vec<f64>,
+    pub(crate) qd: Vec<f64>,
+    pub(crate) qdd: Vec<f64>,
+    scratch: Vec<f64>,
+}
+
+impl KnotDerivatives {
+    /// Buffers for a grid of `n` samples.
+    pub(crate) fn new(n: usize, derivatives: Derivatives) -> KnotDerivatives {
+        let scratch = if derivatives == Derivatives::OpenSim {
+            vec![0.0; 2 * n]
+        } else {
+            Vec::new()
+        };
+        KnotDerivatives {
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            scratch,
+        }
+    }
+
+    /// The samples `y` at times `t` (the buffers' length) and their derivatives by
+    /// `derivatives`; `fit` is the quintic spline system of `t`, factorized on first use and
+    /// kept for the next coordinate (the system depends on the times only).
+    pub(crate) fn differentiate(
+        &mut self,
+        derivatives: Derivatives,
+        t: &[f64],
+        y: &[f64],
+        fit: &mut Option<QuinticFit>,
+    ) -> Result<(), SignalError> {
+        match derivatives {
+            Derivatives::Central => {
+                self.q.copy_from_slice(y);
+                central_differences(t, y, &mut self.qd, &mut self.qdd)
+            }
+            Derivatives::Spline | Derivatives::OpenSim => {
+                if fit.is_none() {
+                    *fit = Some(QuinticFit::new(t)?);
+                }
+                let fit = fit.as_ref().expect("fitted above");
+                fit.spline(y)?
+                    .eval_at_knots(&mut self.q, &mut self.qd, &mut self.qdd);
+                if derivatives == Derivatives::OpenSim {
+                    // udot: the slope of the spline through the speed samples
+                    let speeds = fit.spline(&self.qd)?;
+                    let (values, curvature) = self.scratch.split_at_mut(t.len());
+                    speeds.eval_at_knots(values, &mut self.qdd, curvature);
+                }
+                Ok(())
+            }
         }
     }
 }
