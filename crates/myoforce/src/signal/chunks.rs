@@ -13,8 +13,8 @@
 //! different elimination (measured: at most a few units in the 15th digit of q', q'').
 
 use super::drivers::{
-    drive_dependents, prepare, select_frames, without_repeated_samples, CoordinateSeries,
-    Derivatives, DriverError, DriverOptions, Drivers, KnotDerivatives,
+    coordinate_column, drive_dependents, prepare, select_frames, without_repeated_samples,
+    CoordinateSeries, Derivatives, DriverError, DriverOptions, Drivers, KnotDerivatives,
 };
 use super::spline::QuinticFit;
 use crate::model::Model;
@@ -146,39 +146,15 @@ fn coordinate_columns(
     model: &Model,
     series: &CoordinateSeries,
 ) -> Result<Vec<Option<usize>>, DriverError> {
-    let n = series.times.len();
-    let mut columns = Vec::with_capacity(model.coordinates.len());
-    for (c, coord) in model.coordinates.iter().enumerate() {
-        if coord.locked_value.is_some() || model.coupler_of(c).is_some() {
-            columns.push(None);
-            continue;
-        }
-        let k = series
-            .columns
-            .iter()
-            .position(|(name, _)| name == &coord.name)
-            .ok_or_else(|| DriverError::MissingCoordinate {
-                coordinate: coord.name.clone(),
-                joint: model.joints[coord.joint].name.clone(),
-            })?;
-        let column = &series.columns[k].1;
-        if column.len() != n {
-            return Err(DriverError::Length {
-                column: coord.name.clone(),
-                got: column.len(),
-                expected: n,
-            });
-        }
-        if let Some(row) = column.iter().position(|x| !x.is_finite()) {
-            return Err(DriverError::NotFinite {
-                column: coord.name.clone(),
-                row: row + 1,
-                time: series.times[row],
-            });
-        }
-        columns.push(Some(k));
-    }
-    Ok(columns)
+    (0..model.coordinates.len())
+        .map(|c| {
+            if model.coordinates[c].locked_value.is_some() || model.coupler_of(c).is_some() {
+                Ok(None)
+            } else {
+                coordinate_column(model, series, c).map(Some)
+            }
+        })
+        .collect()
 }
 
 impl Windowed<'_> {

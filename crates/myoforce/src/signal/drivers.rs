@@ -308,6 +308,40 @@ pub(super) fn select_frames(
     Ok((opensim, selected))
 }
 
+/// The motion's column of coordinate `c`: present, as long as the time column, and finite.
+pub(crate) fn coordinate_column(
+    model: &Model,
+    series: &CoordinateSeries,
+    c: usize,
+) -> Result<usize, DriverError> {
+    let coord = &model.coordinates[c];
+    let k = series
+        .columns
+        .iter()
+        .position(|(name, _)| name == &coord.name)
+        .ok_or_else(|| DriverError::MissingCoordinate {
+            coordinate: coord.name.clone(),
+            joint: model.joints[coord.joint].name.clone(),
+        })?;
+    let column = &series.columns[k].1;
+    let n = series.times.len();
+    if column.len() != n {
+        return Err(DriverError::Length {
+            column: coord.name.clone(),
+            got: column.len(),
+            expected: n,
+        });
+    }
+    if let Some(row) = column.iter().position(|x| !x.is_finite()) {
+        return Err(DriverError::NotFinite {
+            column: coord.name.clone(),
+            row: row + 1,
+            time: series.times[row],
+        });
+    }
+    Ok(k)
+}
+
 fn prepare_samples(
     model: &Model,
     series: &CoordinateSeries,
@@ -339,29 +373,7 @@ fn prepare_samples(
         if model.coupler_of(c).is_some() {
             continue; // follows its coupler, below
         }
-        let column = series
-            .columns
-            .iter()
-            .find(|(name, _)| name == &coord.name)
-            .map(|(_, v)| v)
-            .ok_or_else(|| DriverError::MissingCoordinate {
-                coordinate: coord.name.clone(),
-                joint: model.joints[coord.joint].name.clone(),
-            })?;
-        if column.len() != n {
-            return Err(DriverError::Length {
-                column: coord.name.clone(),
-                got: column.len(),
-                expected: n,
-            });
-        }
-        if let Some(row) = column.iter().position(|x| !x.is_finite()) {
-            return Err(DriverError::NotFinite {
-                column: coord.name.clone(),
-                row: row + 1,
-                time: t[row],
-            });
-        }
+        let column = &series.columns[coordinate_column(model, series, c)?].1;
         y.copy_from_slice(column);
         let sig = |error| DriverError::Signal {
             coordinate: coord.name.clone(),
