@@ -276,73 +276,80 @@ fn opensim_runs_ik_and_scale_setups_as_ik_and_scale() {
     let d = root.join("osm-Gait2392-pipeline");
     let dir = temp_dir("opensim-setups");
     // the IK setup with its model and marker file by absolute paths
-    let text = std::fs::read_to_string(d.join("subject01_Setup_IK.xml")).unwrap();
-    let text = text
-        .replace(
-            "<model_file>subject01_simbody.osim</model_file>",
-            &format!(
-                "<model_file>{}</model_file>",
-                s(&d.join("OutputReference/subject01_simbody.osim"))
+    same_as_opensim(
+        &dir,
+        &d.join("subject01_Setup_IK.xml"),
+        &[
+            (
+                "<model_file>subject01_simbody.osim</model_file>",
+                "model_file",
+                &d.join("OutputReference/subject01_simbody.osim"),
             ),
-        )
-        .replace(
-            "<marker_file>subject01_walk1.trc</marker_file>",
-            &format!(
-                "<marker_file>{}</marker_file>",
-                s(&d.join("subject01_walk1.trc"))
+            (
+                "<marker_file>subject01_walk1.trc</marker_file>",
+                "marker_file",
+                &d.join("subject01_walk1.trc"),
             ),
-        );
-    assert!(text.contains("OutputReference/subject01_simbody.osim"));
-    let setup = dir.join("ik_setup.xml");
-    std::fs::write(&setup, text).unwrap();
-    let (a, b) = (dir.join("opensim-ik"), dir.join("ik"));
-    for (command, out) in [("opensim", &a), ("ik", &b)] {
-        let o = myoforce(&[command, s(&setup), "--out", s(out)]);
+        ],
+        "ik",
+        &["subject01_walk1_ik.mot", "subject01_ik_marker_errors.sto"],
+    );
+    // the scale setup: the generic model given as the setup names it
+    same_as_opensim(
+        &dir,
+        &d.join("subject01_Setup_Scale.xml"),
+        &[
+            (
+                "<model_file> gait2392_simbody.osim </model_file>",
+                "model_file",
+                &root.join("osm-Models/Gait2392_Simbody/gait2392_thelen2003muscle.osim"),
+            ),
+            (
+                "<marker_set_file> gait2392_Scale_MarkerSet.xml </marker_set_file>",
+                "marker_set_file",
+                &d.join("gait2392_Scale_MarkerSet.xml"),
+            ),
+            (
+                "<marker_file> subject01_static.trc </marker_file>",
+                "marker_file",
+                &d.join("subject01_static.trc"),
+            ),
+        ],
+        "scale",
+        &[
+            "subject01_simbody.osim",
+            "subject01_scaledOnly.osim",
+            "subject01_scaled.toml",
+            "subject01_scaleSet_applied.xml",
+            "subject01_static_output.mot",
+        ],
+    );
+}
+
+/// The setup file `setup` with each `(element as written, tag, file)` replaced by the tag
+/// holding the file's absolute path, run by `myoforce opensim` and by `myoforce <command>`:
+/// the files `same` of the two runs are equal byte for byte.
+fn same_as_opensim(
+    dir: &Path,
+    setup: &Path,
+    files: &[(&str, &str, &Path)],
+    command: &str,
+    same: &[&str],
+) {
+    let mut text = std::fs::read_to_string(setup).unwrap();
+    for (written, tag, file) in files {
+        assert!(text.contains(written), "{}: no {written}", setup.display());
+        text = text.replace(written, &format!("<{tag}>{}</{tag}>", s(file)));
+    }
+    let edited = dir.join(format!("{command}_setup.xml"));
+    std::fs::write(&edited, text).unwrap();
+    let (a, b) = (dir.join(format!("opensim-{command}")), dir.join(command));
+    for (command, out) in [("opensim", &a), (command, &b)] {
+        let o = myoforce(&[command, s(&edited), "--out", s(out)]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let read = |p: &Path| std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    for f in ["subject01_walk1_ik.mot", "subject01_ik_marker_errors.sto"] {
-        assert!(read(&a.join(f)) == read(&b.join(f)), "{f}");
-    }
-    // the scale setup: the generic model given as the setup names it
-    let text = std::fs::read_to_string(d.join("subject01_Setup_Scale.xml")).unwrap();
-    let text = text
-        .replace(
-            "<model_file> gait2392_simbody.osim </model_file>",
-            &format!(
-                "<model_file>{}</model_file>",
-                s(&root.join("osm-Models/Gait2392_Simbody/gait2392_thelen2003muscle.osim"))
-            ),
-        )
-        .replace(
-            "<marker_set_file> gait2392_Scale_MarkerSet.xml </marker_set_file>",
-            &format!(
-                "<marker_set_file>{}</marker_set_file>",
-                s(&d.join("gait2392_Scale_MarkerSet.xml"))
-            ),
-        )
-        .replace(
-            "<marker_file> subject01_static.trc </marker_file>",
-            &format!(
-                "<marker_file>{}</marker_file>",
-                s(&d.join("subject01_static.trc"))
-            ),
-        );
-    assert!(text.contains("gait2392_thelen2003muscle.osim"));
-    let setup = dir.join("scale_setup.xml");
-    std::fs::write(&setup, text).unwrap();
-    let (a, b) = (dir.join("opensim-scale"), dir.join("scale"));
-    for (command, out) in [("opensim", &a), ("scale", &b)] {
-        let o = myoforce(&[command, s(&setup), "--out", s(out)]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    }
-    for f in [
-        "subject01_simbody.osim",
-        "subject01_scaledOnly.osim",
-        "subject01_scaled.toml",
-        "subject01_scaleSet_applied.xml",
-        "subject01_static_output.mot",
-    ] {
+    for f in same {
         assert!(read(&a.join(f)) == read(&b.join(f)), "{f}");
     }
 }
